@@ -1,0 +1,623 @@
+//! Experiment manifests (SPEC §5): TOML in, a validated [`Manifest`] out, or an error that names
+//! the file, the line, the column and the field.
+//!
+//! Every field but `name`, `[[solver]]` and its `kind` has the paper's value or the default
+//! documented on its field. Unknown fields are errors.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::model::design::{N_VARS, VARIABLE_NAMES, variable_index};
+use crate::model::{Configuration, ObjectiveSettings, Pivot, Turns, Vehicle};
+
+/// A manifest that could not be read: where and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ManifestError {
+    /// The manifest file.
+    pub path: PathBuf,
+    /// 1-based line and column of the offending text, when known.
+    pub location: Option<(usize, usize)>,
+    /// The field at fault (dotted, e.g. `bounds.lower`), when known.
+    pub field: Option<String>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for ManifestError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.path.display())?;
+        if let Some((line, column)) = self.location {
+            write!(f, ":{line}:{column}")?;
+        }
+        if let Some(field) = &self.field {
+            write!(f, ": field `{field}`")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for ManifestError {}
+
+/// Bounds on the six design variables (SPEC §1, paper §6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// Lower bounds `L_i`.
+    pub lower: [f64; N_VARS],
+    /// Upper bounds `L_s`.
+    pub upper: [f64; N_VARS],
+}
+
+impl Default for Bounds {
+    /// The paper's bounds: `[8, 20, 5, 5, -13, 225]` to `[20, 50, 20, 20, 13, 315]`.
+    fn default() -> Self {
+        Bounds {
+            lower: [8.0, 20.0, 5.0, 5.0, -13.0, 225.0],
+            upper: [20.0, 50.0, 20.0, 20.0, 13.0, 315.0],
+        }
+    }
+}
+
+/// Which configurations an experiment runs.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Configurations {
+    /// All eight, in the order of [`Configuration::all`].
+    All,
+    /// The listed ones, in the listed order.
+    List(Vec<Configuration>),
+}
+
+impl Configurations {
+    /// The configurations, in run order.
+    pub fn to_vec(&self) -> Vec<Configuration> {
+        match self {
+            Configurations::All => Configuration::all().to_vec(),
+            Configurations::List(list) => list.clone(),
+        }
+    }
+}
+
+/// One `[[solver]]` table: its label, its kind and its remaining settings, which the solver layer
+/// interprets.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverEntry {
+    /// The label in the CSV (`name`, defaulting to `kind`).
+    pub name: String,
+    /// `ga`, `nelder_mead`, `pso`, `sqp` or `chain`.
+    pub kind: String,
+    /// The other keys of the table.
+    pub settings: toml::Table,
+    /// Byte range of the table in the manifest, to locate errors in its settings.
+    pub span: Range<usize>,
+}
+
+/// A validated experiment manifest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Manifest {
+    /// Letters, digits, `-` and `_`; results go to `results/<name>/` by default.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// Master seed (default 2018); each run's seed is derived from it.
+    pub seed: u64,
+    /// Runs per (solver, configuration) (default 30).
+    pub replicates: u64,
+    /// Configurations run (default `"all"`).
+    pub configurations: Configurations,
+    /// Objective evaluations per run (default 100000).
+    pub budget: u64,
+    /// The vehicle (default: the paper's, Table 1).
+    pub vehicle: Vehicle,
+    /// Objective and sweep settings (defaults: SPEC §3).
+    pub objective: ObjectiveSettings,
+    /// Design variables held fixed, by index (default: none).
+    pub fixed: BTreeMap<usize, f64>,
+    /// Bounds of the design variables (default: the paper's).
+    pub bounds: Bounds,
+    /// The solvers, in manifest order.
+    pub solvers: Vec<SolverEntry>,
+    /// The manifest text as read, kept for provenance.
+    pub source: String,
+}
+
+/// The kinds of solver a `[[solver]]` table may name.
+pub const SOLVER_KINDS: [&str; 5] = ["ga", "nelder_mead", "pso", "sqp", "chain"];
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawManifest {
+    name: Spanned<String>,
+    description: Option<String>,
+    seed: Option<Spanned<i64>>,
+    replicates: Option<Spanned<i64>>,
+    configurations: Option<Spanned<RawConfigurations>>,
+    budget: Option<Spanned<i64>>,
+    vehicle: Option<RawVehicle>,
+    objective: Option<RawObjective>,
+    bounds: Option<RawBounds>,
+    solver: Option<Vec<Spanned<toml::Table>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawConfigurations {
+    Word(String),
+    List(Vec<Vec<i64>>),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawVehicle {
+    track: Option<Spanned<f64>>,
+    wheelbase: Option<Spanned<f64>>,
+    pivot: Option<Spanned<Pivot>>,
+    pivot_y: Option<Spanned<f64>>,
+    max_inner_deg: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObjective {
+    precision_points: Option<Spanned<i64>>,
+    penalty: Option<Spanned<f64>>,
+    turns: Option<Spanned<Turns>>,
+    sweep_points: Option<Spanned<i64>>,
+    min_transmission_deg: Option<Spanned<f64>>,
+    fixed: Option<Spanned<BTreeMap<String, f64>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBounds {
+    lower: Option<Spanned<Vec<f64>>>,
+    upper: Option<Spanned<Vec<f64>>>,
+}
+
+/// Reads and validates a manifest file.
+pub fn load(path: &Path) -> Result<Manifest, ManifestError> {
+    let source = std::fs::read_to_string(path).map_err(|e| ManifestError {
+        path: path.to_path_buf(),
+        location: None,
+        field: None,
+        message: format!("cannot read: {e}"),
+    })?;
+    parse(path, &source)
+}
+
+/// Parses and validates manifest text; `path` names it in errors.
+pub fn parse(path: &Path, source: &str) -> Result<Manifest, ManifestError> {
+    let ctx = Context { path, source };
+    let raw: RawManifest = toml::from_str(source).map_err(|e| ctx.toml_error(&e))?;
+    ctx.validate(raw)
+}
+
+/// The text being validated, to turn byte offsets into lines and columns.
+pub(crate) struct Context<'a> {
+    path: &'a Path,
+    source: &'a str,
+}
+
+impl<'a> Context<'a> {
+    /// 1-based line and column of a byte offset.
+    fn line_column(&self, offset: usize) -> (usize, usize) {
+        let before = &self.source[..offset.min(self.source.len())];
+        let line = before.matches('\n').count() + 1;
+        let column = before
+            .rfind('\n')
+            .map_or(before.len(), |nl| before.len() - nl - 1)
+            + 1;
+        (line, column)
+    }
+
+    /// An error at a byte range, for a field.
+    pub(crate) fn error(
+        &self,
+        span: Range<usize>,
+        field: &str,
+        message: impl Into<String>,
+    ) -> ManifestError {
+        ManifestError {
+            path: self.path.to_path_buf(),
+            location: Some(self.line_column(span.start)),
+            field: Some(field.to_string()),
+            message: message.into(),
+        }
+    }
+
+    /// An error about a key inside the table spanning `table`, located at the key's line.
+    pub(crate) fn key_error(
+        &self,
+        table: &Range<usize>,
+        key: &str,
+        field: &str,
+        message: impl Into<String>,
+    ) -> ManifestError {
+        let text =
+            &self.source[table.start.min(self.source.len())..table.end.min(self.source.len())];
+        let offset = find_key(text, key).map_or(table.start, |at| table.start + at);
+        self.error(offset..offset, field, message)
+    }
+
+    fn toml_error(&self, e: &toml::de::Error) -> ManifestError {
+        let message = e.message().trim().to_string();
+        let field = field_of_message(&message);
+        ManifestError {
+            path: self.path.to_path_buf(),
+            location: e.span().map(|s| self.line_column(s.start)),
+            field,
+            message,
+        }
+    }
+
+    fn validate(&self, raw: RawManifest) -> Result<Manifest, ManifestError> {
+        let name_span = raw.name.span();
+        let name = raw.name.into_inner();
+        if name.is_empty()
+            || !name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err(self.error(
+                name_span,
+                "name",
+                format!(
+                    "{name:?} must be letters, digits, '-' and '_' only (a name is never a path)"
+                ),
+            ));
+        }
+        let seed = match raw.seed {
+            None => 2018,
+            Some(s) => {
+                let span = s.span();
+                u64::try_from(s.into_inner())
+                    .map_err(|_| self.error(span, "seed", "must be a non-negative integer"))?
+            }
+        };
+        let replicates = self.count(raw.replicates, "replicates", 30, 1)?;
+        let budget = self.count(raw.budget, "budget", 100_000, 1)?;
+        let configurations = match raw.configurations {
+            None => Configurations::All,
+            Some(spanned) => self.configurations(spanned)?,
+        };
+        let vehicle = self.vehicle(raw.vehicle)?;
+        let bounds = self.bounds(raw.bounds)?;
+        let (objective, fixed) = self.objective(raw.objective, &bounds)?;
+        let solvers = self.solvers(raw.solver.unwrap_or_default())?;
+        Ok(Manifest {
+            name,
+            description: raw.description.unwrap_or_default(),
+            seed,
+            replicates,
+            configurations,
+            budget,
+            vehicle,
+            objective,
+            fixed,
+            bounds,
+            solvers,
+            source: self.source.to_string(),
+        })
+    }
+
+    /// An integer field with a default and a minimum.
+    fn count(
+        &self,
+        value: Option<Spanned<i64>>,
+        field: &str,
+        default: u64,
+        minimum: i64,
+    ) -> Result<u64, ManifestError> {
+        match value {
+            None => Ok(default),
+            Some(v) if *v.get_ref() >= minimum => Ok(*v.get_ref() as u64),
+            Some(v) => Err(self.error(
+                v.span(),
+                field,
+                format!("{} must be at least {minimum}", v.get_ref()),
+            )),
+        }
+    }
+
+    fn configurations(
+        &self,
+        spanned: Spanned<RawConfigurations>,
+    ) -> Result<Configurations, ManifestError> {
+        let span = spanned.span();
+        match spanned.into_inner() {
+            RawConfigurations::Word(word) if word == "all" => Ok(Configurations::All),
+            RawConfigurations::Word(word) => Err(self.error(
+                span,
+                "configurations",
+                format!("{word:?} is neither \"all\" nor a list of [t1, t2, t3] triples"),
+            )),
+            RawConfigurations::List(list) => {
+                if list.is_empty() {
+                    return Err(self.error(span, "configurations", "the list is empty"));
+                }
+                let mut seen = Vec::new();
+                for triple in &list {
+                    let configuration = <[i64; 3]>::try_from(triple.as_slice())
+                        .ok()
+                        .and_then(Configuration::new)
+                        .ok_or_else(|| {
+                            self.error(
+                                span.clone(),
+                                "configurations",
+                                format!("{triple:?} is not a triple of -1 and +1"),
+                            )
+                        })?;
+                    if seen.contains(&configuration) {
+                        return Err(self.error(
+                            span.clone(),
+                            "configurations",
+                            format!("({configuration}) is listed twice"),
+                        ));
+                    }
+                    seen.push(configuration);
+                }
+                Ok(Configurations::List(seen))
+            }
+        }
+    }
+
+    fn vehicle(&self, raw: Option<RawVehicle>) -> Result<Vehicle, ManifestError> {
+        let mut vehicle = Vehicle::default();
+        let Some(raw) = raw else { return Ok(vehicle) };
+        let positive = |v: &Spanned<f64>, field: &str| {
+            if v.get_ref().is_finite() && *v.get_ref() > 0.0 {
+                Ok(*v.get_ref())
+            } else {
+                Err(self.error(
+                    v.span(),
+                    field,
+                    format!("{} must be a positive length", v.get_ref()),
+                ))
+            }
+        };
+        if let Some(v) = &raw.track {
+            vehicle.track = positive(v, "vehicle.track")?;
+        }
+        if let Some(v) = &raw.wheelbase {
+            vehicle.wheelbase = positive(v, "vehicle.wheelbase")?;
+        }
+        if let Some(v) = raw.pivot {
+            vehicle.pivot = v.into_inner();
+        }
+        if let Some(v) = &raw.pivot_y {
+            if !v.get_ref().is_finite() {
+                return Err(self.error(v.span(), "vehicle.pivot_y", "must be finite"));
+            }
+            vehicle.pivot_y = *v.get_ref();
+        }
+        if let Some(v) = &raw.max_inner_deg {
+            let value = *v.get_ref();
+            if !(value > 0.0 && value < 90.0) {
+                return Err(self.error(
+                    v.span(),
+                    "vehicle.max_inner_deg",
+                    format!("{value} must lie in (0, 90) degrees"),
+                ));
+            }
+            vehicle.max_inner_deg = value;
+        }
+        Ok(vehicle)
+    }
+
+    fn bounds(&self, raw: Option<RawBounds>) -> Result<Bounds, ManifestError> {
+        let mut bounds = Bounds::default();
+        let Some(raw) = raw else { return Ok(bounds) };
+        let six = |v: &Spanned<Vec<f64>>, field: &str| -> Result<[f64; N_VARS], ManifestError> {
+            let values = <[f64; N_VARS]>::try_from(v.get_ref().as_slice()).map_err(|_| {
+                self.error(
+                    v.span(),
+                    field,
+                    format!(
+                        "needs six numbers [a, b, c, d, e, beta], got {}",
+                        v.get_ref().len()
+                    ),
+                )
+            })?;
+            if let Some(i) = values.iter().position(|x| !x.is_finite()) {
+                return Err(self.error(
+                    v.span(),
+                    field,
+                    format!("the bound on {} is not finite", VARIABLE_NAMES[i]),
+                ));
+            }
+            Ok(values)
+        };
+        if let Some(v) = &raw.lower {
+            bounds.lower = six(v, "bounds.lower")?;
+        }
+        if let Some(v) = &raw.upper {
+            bounds.upper = six(v, "bounds.upper")?;
+        }
+        if let Some(i) = (0..N_VARS).find(|&i| bounds.lower[i] >= bounds.upper[i]) {
+            let span = raw
+                .upper
+                .as_ref()
+                .or(raw.lower.as_ref())
+                .map_or(0..0, |v| v.span());
+            return Err(self.error(
+                span,
+                "bounds",
+                format!(
+                    "lower bound {} of {} is not below its upper bound {}",
+                    bounds.lower[i], VARIABLE_NAMES[i], bounds.upper[i]
+                ),
+            ));
+        }
+        Ok(bounds)
+    }
+
+    fn objective(
+        &self,
+        raw: Option<RawObjective>,
+        bounds: &Bounds,
+    ) -> Result<(ObjectiveSettings, BTreeMap<usize, f64>), ManifestError> {
+        let mut settings = ObjectiveSettings::default();
+        let mut fixed = BTreeMap::new();
+        let Some(raw) = raw else {
+            return Ok((settings, fixed));
+        };
+        if let Some(v) = &raw.precision_points {
+            settings.precision_points =
+                self.count(Some(v.clone()), "objective.precision_points", 21, 2)? as usize;
+        }
+        if let Some(v) = &raw.sweep_points {
+            settings.sweep_points =
+                self.count(Some(v.clone()), "objective.sweep_points", 401, 2)? as usize;
+        }
+        if let Some(v) = &raw.penalty {
+            let value = *v.get_ref();
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(self.error(
+                    v.span(),
+                    "objective.penalty",
+                    format!("{value} must be a finite non-negative number"),
+                ));
+            }
+            settings.penalty = value;
+        }
+        if let Some(v) = raw.turns {
+            settings.turns = v.into_inner();
+        }
+        if let Some(v) = &raw.min_transmission_deg {
+            let value = *v.get_ref();
+            if !(value > 0.0 && value < 90.0) {
+                return Err(self.error(
+                    v.span(),
+                    "objective.min_transmission_deg",
+                    format!("{value} must lie in (0, 90) degrees"),
+                ));
+            }
+            settings.min_transmission_deg = Some(value);
+        }
+        if let Some(v) = raw.fixed {
+            let span = v.span();
+            for (name, value) in v.into_inner() {
+                let field = format!("objective.fixed.{name}");
+                let index = variable_index(&name).ok_or_else(|| {
+                    self.error(
+                        span.clone(),
+                        &field,
+                        format!("{name:?} is not a design variable (a, b, c, d, e, beta)"),
+                    )
+                })?;
+                if !(value >= bounds.lower[index] && value <= bounds.upper[index]) {
+                    return Err(self.error(
+                        span.clone(),
+                        &field,
+                        format!(
+                            "{value} lies outside the bounds [{}, {}]",
+                            bounds.lower[index], bounds.upper[index]
+                        ),
+                    ));
+                }
+                fixed.insert(index, value);
+            }
+            if fixed.len() == N_VARS {
+                return Err(self.error(span, "objective.fixed", "every design variable is fixed"));
+            }
+        }
+        Ok((settings, fixed))
+    }
+
+    fn solvers(
+        &self,
+        tables: Vec<Spanned<toml::Table>>,
+    ) -> Result<Vec<SolverEntry>, ManifestError> {
+        if tables.is_empty() {
+            return Err(ManifestError {
+                path: self.path.to_path_buf(),
+                location: None,
+                field: Some("solver".into()),
+                message: "at least one [[solver]] table is needed".into(),
+            });
+        }
+        let mut entries: Vec<SolverEntry> = Vec::new();
+        for (i, spanned) in tables.into_iter().enumerate() {
+            let span = spanned.span();
+            let mut table = spanned.into_inner();
+            let field = |key: &str| format!("solver[{i}].{key}");
+            let kind = match table.remove("kind") {
+                Some(toml::Value::String(kind)) if SOLVER_KINDS.contains(&kind.as_str()) => kind,
+                Some(toml::Value::String(kind)) => {
+                    return Err(self.key_error(
+                        &span,
+                        "kind",
+                        &field("kind"),
+                        format!("unknown solver kind {kind:?}; expected one of {SOLVER_KINDS:?}"),
+                    ));
+                }
+                Some(_) => {
+                    return Err(self.key_error(&span, "kind", &field("kind"), "must be a string"));
+                }
+                None => {
+                    return Err(self.error(span, &field("kind"), "every [[solver]] needs a kind"));
+                }
+            };
+            let name = match table.remove("name") {
+                None => kind.clone(),
+                Some(toml::Value::String(name))
+                    if !name.is_empty()
+                        && name
+                            .chars()
+                            .all(|c| c.is_ascii_alphanumeric() || "-_+.".contains(c)) =>
+                {
+                    name
+                }
+                Some(_) => {
+                    return Err(self.key_error(
+                        &span,
+                        "name",
+                        &field("name"),
+                        "must be a non-empty string of letters, digits and - _ + .",
+                    ));
+                }
+            };
+            if entries.iter().any(|e| e.name == name) {
+                return Err(self.key_error(
+                    &span,
+                    "name",
+                    &field("name"),
+                    format!("two solvers are labelled {name:?}; give one a distinct name"),
+                ));
+            }
+            entries.push(SolverEntry {
+                name,
+                kind,
+                settings: table,
+                span,
+            });
+        }
+        Ok(entries)
+    }
+}
+
+/// Byte offset of `key = ...` at the start of a line of `text`.
+fn find_key(text: &str, key: &str) -> Option<usize> {
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let trimmed = line.trim_start();
+        let indent = line.len() - trimmed.len();
+        if let Some(rest) = trimmed.strip_prefix(key)
+            && rest.trim_start().starts_with('=')
+        {
+            return Some(offset + indent);
+        }
+        offset += line.len();
+    }
+    None
+}
+
+/// The field a toml/serde message names, e.g. "unknown field `foo`" -> `foo`.
+fn field_of_message(message: &str) -> Option<String> {
+    let start = message.find('`')? + 1;
+    let end = start + message[start..].find('`')?;
+    Some(message[start..end].to_string())
+}

@@ -1,0 +1,3 @@
+//! Experiments: manifests in, a plan of runs, runs executed and written as CSV.
+
+pub mod manifest;

@@ -1,0 +1,211 @@
+//! Position solution of the six-bar linkage by three triangulations (eqs. 3–10), in the form that
+//! natural coordinates intend: no transcendental function per pose, only square roots.
+//!
+//! The triangulation of eqs. 5–8 finds the point `X` at distance `r1` from `P1` and `r2` from `P2`,
+//! on side `t` of the base `P1 -> P2`:
+//!
+//! ```text
+//! s = |P2 - P1|,  l = (r1^2 + s^2 - r2^2) / (2 s),  h = t sqrt(r1^2 - l^2),
+//! X = P1 + (l/s)(P2 - P1) + (h/s) R (P2 - P1),      R = [[0, -1], [1, 0]]
+//! ```
+//!
+//! It is evaluated here through `alpha = l/s = 1/2 + (r1^2 - r2^2) / (2 s^2)` and
+//! `gamma = h/s = t sqrt(r1^2/s^2 - alpha^2)`, which needs `s^2` but not `s`: one square root per
+//! triangle. The assembly constraint of eq. 15, `g = l^2 - r1^2 = -s^2 (r1^2/s^2 - alpha^2)`, falls
+//! out of the same numbers. A triangle that cannot close (`g > 0`) takes `h = 0` (SPEC §2), so the
+//! pose stays finite and the penalty of eq. 13 acts.
+
+use nalgebra::Vector2;
+
+use super::Configuration;
+use super::design::{BETA, Design};
+use super::vehicle::Vehicle;
+
+/// Smallest squared base length a triangulation divides by; a coincident base (`P1 = P2`) is
+/// treated as a base of this length so that nothing is infinite or NaN.
+pub(crate) const MIN_BASE_SQ: f64 = 1e-18;
+
+/// `R` of eqs. 5–8: rotation by +90 degrees.
+#[inline(always)]
+pub(crate) fn perp(v: Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(-v.y, v.x)
+}
+
+/// One triangulation (eqs. 5–8): the point and its assembly constraint `g = l^2 - r1^2` (eq. 15).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Triangle {
+    /// The triangulated point `X`.
+    pub point: Vector2<f64>,
+    /// `g = l^2 - r1^2`: negative when the triangle closes with room to spare, positive when it
+    /// cannot close (then `h = 0` was used).
+    pub constraint: f64,
+}
+
+/// Triangulation of eqs. 5–8 (see the module docs for the form used).
+#[inline(always)]
+pub fn triangulate(p1: Vector2<f64>, p2: Vector2<f64>, r1: f64, r2: f64, side: f64) -> Triangle {
+    let base = p2 - p1;
+    let base_sq = base.norm_squared().max(MIN_BASE_SQ);
+    let inv_base_sq = 1.0 / base_sq;
+    let r1_sq = r1 * r1;
+    let alpha = 0.5 + 0.5 * (r1_sq - r2 * r2) * inv_base_sq;
+    let height_sq = r1_sq * inv_base_sq - alpha * alpha;
+    let gamma = if height_sq > 0.0 {
+        side * height_sq.sqrt()
+    } else {
+        0.0
+    };
+    Triangle {
+        point: p1 + alpha * base + gamma * perp(base),
+        constraint: -height_sq * base_sq,
+    }
+}
+
+/// The linkage a design and a configuration make on a vehicle, with everything that does not
+/// depend on the steering angle computed once (the sine and cosine of `beta` among them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linkage {
+    /// Steering arm length `a`.
+    pub arm: f64,
+    /// Tie rod length `b`.
+    pub tie_rod: f64,
+    /// Bellcrank arm length `c`.
+    pub crank_arm: f64,
+    /// Bellcrank base length `d`.
+    pub crank_base: f64,
+    /// Bellcrank pivot `B`.
+    pub pivot: Vector2<f64>,
+    /// Right kingpin `A2`.
+    pub right_kingpin: Vector2<f64>,
+    /// `cos(beta)`.
+    pub cos_beta: f64,
+    /// `sin(beta)`.
+    pub sin_beta: f64,
+    /// The configuration signs `(t1, t2, t3)` (eq. 11).
+    pub sides: [f64; 3],
+}
+
+/// The linkage's pose at one input angle: the natural coordinates of eq. 9 plus `C1`, and the
+/// three assembly constraints of eq. 15.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Left tie-rod end on the steering arm, `C1` (eq. 3).
+    pub c1: Vector2<f64>,
+    /// Left tie-rod end on the bellcrank, `D1` (eq. 6).
+    pub d1: Vector2<f64>,
+    /// Right tie-rod end on the bellcrank, `D2` (eq. 7).
+    pub d2: Vector2<f64>,
+    /// Right tie-rod end on the steering arm, `C2` (eq. 8).
+    pub c2: Vector2<f64>,
+    /// `g = [l1^2 - b^2, l2^2 - d^2, l3^2 - b^2]` (eq. 15).
+    pub constraints: [f64; 3],
+}
+
+impl Pose {
+    /// True when all three triangles close (every `g <= 0`, eq. 15).
+    pub fn closes(&self) -> bool {
+        self.constraints.iter().all(|&g| g <= 0.0)
+    }
+}
+
+impl Linkage {
+    /// The linkage of design `x` in configuration `t` on `vehicle`.
+    pub fn new(vehicle: &Vehicle, x: &Design, configuration: Configuration) -> Linkage {
+        let (sin_beta, cos_beta) = x[BETA].to_radians().sin_cos();
+        Linkage {
+            arm: x[0],
+            tie_rod: x[1],
+            crank_arm: x[2],
+            crank_base: x[3],
+            pivot: vehicle.pivot_point(x[4]),
+            right_kingpin: vehicle.right_kingpin(),
+            cos_beta,
+            sin_beta,
+            sides: configuration.factors(),
+        }
+    }
+
+    /// `C1` for an inner angle given by its sine and cosine (eqs. 3–4): the arm points at
+    /// `phi = delta_i - beta + 180`, so `cos phi = -cos(delta_i - beta)` and
+    /// `sin phi = -sin(delta_i - beta)`, expanded so that no angle is formed.
+    #[inline(always)]
+    pub fn left_arm_end(&self, sin_inner: f64, cos_inner: f64) -> Vector2<f64> {
+        let cos_phi = -(cos_inner * self.cos_beta + sin_inner * self.sin_beta);
+        let sin_phi = -(sin_inner * self.cos_beta - cos_inner * self.sin_beta);
+        Vector2::new(self.arm * cos_phi, self.arm * sin_phi)
+    }
+
+    /// The pose at the left-wheel angle `delta_i` given by its sine and cosine (eqs. 3–8).
+    #[inline(always)]
+    pub fn pose(&self, sin_inner: f64, cos_inner: f64) -> Pose {
+        let c1 = self.left_arm_end(sin_inner, cos_inner);
+        let t1 = triangulate(c1, self.pivot, self.tie_rod, self.crank_arm, self.sides[0]);
+        let t2 = triangulate(
+            t1.point,
+            self.pivot,
+            self.crank_base,
+            self.crank_arm,
+            self.sides[1],
+        );
+        let t3 = triangulate(
+            t2.point,
+            self.right_kingpin,
+            self.tie_rod,
+            self.arm,
+            self.sides[2],
+        );
+        Pose {
+            c1,
+            d1: t1.point,
+            d2: t2.point,
+            c2: t3.point,
+            constraints: [t1.constraint, t2.constraint, t3.constraint],
+        }
+    }
+
+    /// `(sin delta_o, cos delta_o)` of the right wheel (eq. 10) read off the unit vector along
+    /// `C2 - A2`, which points at `delta_o + beta`; no angle is formed. A degenerate arm (`C2 = A2`)
+    /// reads as the angle 0 of that vector, as `atan2(0, 0)` does.
+    #[inline(always)]
+    pub fn outer_sin_cos(&self, pose: &Pose) -> (f64, f64) {
+        let arm = pose.c2 - self.right_kingpin;
+        let length_sq = arm.norm_squared();
+        let (cos_theta, sin_theta) = if length_sq > 0.0 {
+            let inv = 1.0 / length_sq.sqrt();
+            (arm.x * inv, arm.y * inv)
+        } else {
+            (1.0, 0.0)
+        };
+        (
+            sin_theta * self.cos_beta - cos_theta * self.sin_beta,
+            cos_theta * self.cos_beta + sin_theta * self.sin_beta,
+        )
+    }
+
+    /// `delta_o` in degrees, wrapped into (-180, 180] (eq. 10 written with `atan2`).
+    pub fn outer_deg(&self, pose: &Pose) -> f64 {
+        let (s, c) = self.outer_sin_cos(pose);
+        wrap_deg(s.atan2(c).to_degrees())
+    }
+}
+
+/// Wraps an angle in degrees into (-180, 180].
+pub fn wrap_deg(angle: f64) -> f64 {
+    let wrapped = (angle + 180.0).rem_euclid(360.0) - 180.0;
+    if wrapped <= -180.0 {
+        wrapped + 360.0
+    } else {
+        wrapped
+    }
+}
+
+/// Transmission angle between two lines through a joint, folded into [0, 90] degrees; 0 for a
+/// degenerate (zero-length) direction.
+pub fn line_angle_deg(u: Vector2<f64>, v: Vector2<f64>) -> f64 {
+    let norms = (u.norm_squared() * v.norm_squared()).sqrt();
+    if norms > 0.0 {
+        (u.dot(&v).abs() / norms).min(1.0).acos().to_degrees()
+    } else {
+        0.0
+    }
+}

@@ -1,0 +1,352 @@
+//! What a design is worth to a mechanism designer, on a dense sweep (SPEC §3): the structural error
+//! of eq. 31 for left turns and for right turns (with lock detection), the transmission angles, the
+//! `delta` and `delta_A` curves of eqs. 28–29, and the design's status.
+
+use serde::{Deserialize, Serialize};
+
+use super::design::Design;
+use super::kinematics::{Linkage, Pose, line_angle_deg, wrap_deg};
+use super::objective::Objective;
+
+/// How far (degrees of the left wheel) the right-turn search drives the linkage before it gives up:
+/// a steering wheel that turns the outer wheel past 90 degrees is not steering.
+pub const RIGHT_TURN_LIMIT_DEG: f64 = 90.0;
+
+/// Step of the right-turn march (degrees of the left wheel) before bisection refines a crossing.
+const RIGHT_TURN_STEP_DEG: f64 = 0.25;
+
+/// Bisection steps that refine a right-turn crossing or lock (to about 1e-16 degrees).
+const BISECTION_STEPS: usize = 52;
+
+/// The status of a design (SPEC §3, §6), in order of precedence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Assembles over the whole left-turn sweep and the right wheel points forward.
+    Ok,
+    /// Assembles, but the right wheel stands more than 90 degrees off in the straight-ahead pose: the
+    /// sine form of eq. 2 cannot tell `delta_o` from `delta_o + 180`.
+    Flipped,
+    /// Some left-turn sweep point does not close.
+    Unassembled,
+}
+
+impl Status {
+    /// The CSV spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Flipped => "flipped",
+            Status::Unassembled => "unassembled",
+        }
+    }
+}
+
+/// One point of a sweep, in terms of the inner and the outer wheel of that turn.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SweepPoint {
+    /// Left-wheel angle `delta_i` (degrees; negative in a right turn).
+    pub left_deg: f64,
+    /// Right-wheel angle `delta_o` (degrees, wrapped into (-180, 180]).
+    pub right_deg: f64,
+    /// Inner-wheel angle of this turn: `delta_i` for a left turn, `-delta_o` for a right turn.
+    pub inner_deg: f64,
+    /// Outer-wheel angle of this turn: `delta_o` for a left turn, `-delta_i` for a right turn.
+    pub outer_deg: f64,
+    /// Ackermann outer angle for `inner_deg` (eq. 30).
+    pub ackermann_outer_deg: f64,
+    /// Structural error `eps = delta_oA - delta_o` (eq. 31), in this turn's wheels.
+    pub error_deg: f64,
+    /// Transmission angle at `D1` (tie rod `C1D1` against bellcrank arm `BD1`), in [0, 90].
+    pub transmission_d1_deg: f64,
+    /// Transmission angle at `C2` (tie rod `D2C2` against steering arm `A2C2`), in [0, 90].
+    pub transmission_c2_deg: f64,
+    /// Whether all three triangles close here.
+    pub closes: bool,
+}
+
+impl SweepPoint {
+    /// `Delta delta = delta_i - delta_o` (eq. 28), in this turn's wheels.
+    pub fn delta_deg(&self) -> f64 {
+        self.inner_deg - self.outer_deg
+    }
+
+    /// `Delta delta_A = delta_i - delta_oA` (eq. 29), in this turn's wheels.
+    pub fn delta_ackermann_deg(&self) -> f64 {
+        self.inner_deg - self.ackermann_outer_deg
+    }
+
+    /// The smaller of the two transmission angles.
+    pub fn min_transmission_deg(&self) -> f64 {
+        self.transmission_d1_deg.min(self.transmission_c2_deg)
+    }
+}
+
+/// Both sweeps of a design.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// Left turns: `delta_i` evenly spaced on `[0, delta_i,max]`.
+    pub left: Vec<SweepPoint>,
+    /// Right turns: `delta_i` evenly spaced from 0 to where the right wheel reaches
+    /// `-delta_i,max`, or to where the linkage locks.
+    pub right: Vec<SweepPoint>,
+    /// True when the right wheel never reaches `delta_i,max` inner: a triangle stops closing first,
+    /// or the left wheel passes [`RIGHT_TURN_LIMIT_DEG`].
+    pub right_locks: bool,
+}
+
+/// The metrics of SPEC §3 and §6 for one design, in the column order of `steerbench evaluate`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// `F` at the precision points (eq. 12).
+    pub objective: f64,
+    /// `P` at the precision points (eq. 13, without `kappa`).
+    pub penalty: f64,
+    /// `max |eps|` over the left-turn sweep (degrees).
+    pub max_err_deg: f64,
+    /// RMS of `eps` over the left-turn sweep (degrees).
+    pub rms_err_deg: f64,
+    /// `delta_i` at which the left-turn maximum occurs (degrees).
+    pub worst_inner_deg: f64,
+    /// `max |eps|` over the right-turn sweep (degrees), up to the lock if it locks.
+    pub max_err_right_deg: f64,
+    /// Smallest transmission angle over the left-turn sweep (degrees, in [0, 90]).
+    pub min_transmission_deg: f64,
+    /// Every triangle closes at every left-turn sweep point.
+    pub assembles: bool,
+    /// `ok`, `flipped` or `unassembled`.
+    pub status: Status,
+    /// `sum f_k^2` at the precision points.
+    pub ackermann: f64,
+    /// RMS of `eps` over the right-turn sweep (degrees).
+    pub rms_err_right_deg: f64,
+    /// Right-wheel (inner) angle of the right-turn maximum (degrees).
+    pub worst_right_inner_deg: f64,
+    /// The right wheel's largest inner angle reached in a right turn (degrees).
+    pub right_reach_deg: f64,
+    /// The linkage cannot steer the right wheel to `delta_i,max` in a right turn.
+    pub right_locks: bool,
+    /// Smallest transmission angle over the right-turn sweep (degrees).
+    pub min_transmission_right_deg: f64,
+    /// `delta_o` in the straight-ahead pose (degrees).
+    pub straight_outer_deg: f64,
+}
+
+/// Sweeps the design over both turning directions with `points` points each (at least 2).
+pub fn sweep(objective: &Objective, x: &Design, points: usize) -> Sweep {
+    let vehicle = objective.vehicle();
+    let linkage = Linkage::new(vehicle, x, objective.configuration());
+    let points = points.max(2);
+    let max_inner = vehicle.max_inner_deg;
+    let left = (0..points)
+        .map(|j| {
+            let left_deg = max_inner * j as f64 / (points - 1) as f64;
+            let (pose, right_deg) = pose_at(&linkage, left_deg);
+            let inner_deg = left_deg;
+            let ackermann_outer_deg = ackermann_deg(objective, inner_deg);
+            finish_point(
+                &linkage,
+                &pose,
+                left_deg,
+                right_deg,
+                inner_deg,
+                right_deg,
+                ackermann_outer_deg,
+            )
+        })
+        .collect();
+    let (lowest_left, right_locks) = right_turn_range(&linkage, max_inner);
+    let right = (0..points)
+        .map(|j| {
+            let left_deg = lowest_left * j as f64 / (points - 1) as f64;
+            let (pose, right_deg) = pose_at(&linkage, left_deg);
+            let inner_deg = -right_deg;
+            let ackermann_outer_deg = ackermann_deg(objective, inner_deg);
+            finish_point(
+                &linkage,
+                &pose,
+                left_deg,
+                right_deg,
+                inner_deg,
+                -left_deg,
+                ackermann_outer_deg,
+            )
+        })
+        .collect();
+    Sweep {
+        left,
+        right,
+        right_locks,
+    }
+}
+
+/// The metrics of a design (SPEC §3) on a sweep of `points` points per turning direction.
+pub fn evaluate(objective: &Objective, x: &Design, points: usize) -> Metrics {
+    let breakdown = objective.breakdown(x);
+    let sweep = sweep(objective, x, points);
+    let left = ErrorSummary::of(&sweep.left);
+    let right = ErrorSummary::of(&sweep.right);
+    let assembles = sweep.left.iter().all(|p| p.closes);
+    let straight_outer_deg = sweep.left[0].right_deg;
+    let status = if !assembles {
+        Status::Unassembled
+    } else if straight_outer_deg.abs() > 90.0 {
+        Status::Flipped
+    } else {
+        Status::Ok
+    };
+    let right_reach_deg = sweep
+        .right
+        .iter()
+        .map(|p| p.inner_deg)
+        .fold(0.0_f64, f64::max);
+    Metrics {
+        objective: breakdown.objective,
+        ackermann: breakdown.ackermann,
+        penalty: breakdown.penalty,
+        max_err_deg: left.max_abs,
+        rms_err_deg: left.rms,
+        worst_inner_deg: left.worst_inner,
+        max_err_right_deg: right.max_abs,
+        rms_err_right_deg: right.rms,
+        worst_right_inner_deg: right.worst_inner,
+        right_reach_deg,
+        right_locks: sweep.right_locks,
+        min_transmission_deg: left.min_transmission,
+        min_transmission_right_deg: right.min_transmission,
+        straight_outer_deg,
+        assembles,
+        status,
+    }
+}
+
+/// Max, RMS and location of the structural error, and the smallest transmission angle, of a sweep.
+struct ErrorSummary {
+    max_abs: f64,
+    rms: f64,
+    worst_inner: f64,
+    min_transmission: f64,
+}
+
+impl ErrorSummary {
+    fn of(points: &[SweepPoint]) -> ErrorSummary {
+        let mut summary = ErrorSummary {
+            max_abs: 0.0,
+            rms: 0.0,
+            worst_inner: points.first().map_or(0.0, |p| p.inner_deg),
+            min_transmission: 90.0,
+        };
+        let mut sum_sq = 0.0;
+        for p in points {
+            let magnitude = p.error_deg.abs();
+            if magnitude > summary.max_abs {
+                summary.max_abs = magnitude;
+                summary.worst_inner = p.inner_deg;
+            }
+            sum_sq += p.error_deg * p.error_deg;
+            summary.min_transmission = summary.min_transmission.min(p.min_transmission_deg());
+        }
+        summary.rms = (sum_sq / points.len().max(1) as f64).sqrt();
+        summary
+    }
+}
+
+/// Ackermann outer angle (degrees) for an inner angle (degrees), eq. 30.
+fn ackermann_deg(objective: &Objective, inner_deg: f64) -> f64 {
+    objective
+        .vehicle()
+        .ackermann_outer_rad(inner_deg.to_radians())
+        .to_degrees()
+}
+
+/// The pose and `delta_o` (degrees) at a left-wheel angle (degrees). Metrics may form angles; the
+/// objective does not.
+fn pose_at(linkage: &Linkage, left_deg: f64) -> (Pose, f64) {
+    let (s, c) = left_deg.to_radians().sin_cos();
+    let pose = linkage.pose(s, c);
+    let right_deg = finite_angle(linkage.outer_deg(&pose));
+    (pose, right_deg)
+}
+
+/// A non-finite angle (reachable only for designs whose squared lengths overflow) reads as 180.
+fn finite_angle(angle: f64) -> f64 {
+    if angle.is_finite() { angle } else { 180.0 }
+}
+
+fn finish_point(
+    linkage: &Linkage,
+    pose: &Pose,
+    left_deg: f64,
+    right_deg: f64,
+    inner_deg: f64,
+    outer_deg: f64,
+    ackermann_outer_deg: f64,
+) -> SweepPoint {
+    SweepPoint {
+        left_deg,
+        right_deg,
+        inner_deg,
+        outer_deg,
+        ackermann_outer_deg,
+        error_deg: finite_angle(wrap_deg(ackermann_outer_deg - outer_deg)),
+        transmission_d1_deg: finite_angle(line_angle_deg(
+            pose.c1 - pose.d1,
+            linkage.pivot - pose.d1,
+        )),
+        transmission_c2_deg: finite_angle(line_angle_deg(
+            pose.d2 - pose.c2,
+            linkage.right_kingpin - pose.c2,
+        )),
+        closes: pose.closes(),
+    }
+}
+
+/// The left-wheel angle (degrees, `<= 0`) at which a right turn ends, and whether the linkage
+/// locks first. The linkage is marched from straight ahead in steps of
+/// [`RIGHT_TURN_STEP_DEG`], following `delta_o` continuously; the step where the right wheel passes
+/// `-delta_i,max` or a triangle stops closing is refined by bisection.
+fn right_turn_range(linkage: &Linkage, max_inner_deg: f64) -> (f64, bool) {
+    let target = -max_inner_deg;
+    let (straight, mut previous_outer) = pose_at(linkage, 0.0);
+    if !straight.closes() {
+        return (0.0, true);
+    }
+    let mut previous_left = 0.0;
+    let steps = (RIGHT_TURN_LIMIT_DEG / RIGHT_TURN_STEP_DEG).round() as usize;
+    for k in 1..=steps {
+        let left = -(k as f64) * RIGHT_TURN_STEP_DEG;
+        let (pose, outer) = pose_at(linkage, left);
+        if !pose.closes() {
+            // Bisect the lock: `closed` always closes, `open` does not.
+            let (mut closed, mut open) = (previous_left, left);
+            for _ in 0..BISECTION_STEPS {
+                let mid = 0.5 * (closed + open);
+                if pose_at(linkage, mid).0.closes() {
+                    closed = mid;
+                } else {
+                    open = mid;
+                }
+            }
+            return (closed, true);
+        }
+        let unwrapped = previous_outer + wrap_deg(outer - previous_outer);
+        if unwrapped <= target {
+            // Bisect the crossing of `delta_o = target`, following the angle continuously.
+            let reference = previous_outer;
+            let (mut above, mut below) = (previous_left, left);
+            for _ in 0..BISECTION_STEPS {
+                let mid = 0.5 * (above + below);
+                let mid_outer = reference + wrap_deg(pose_at(linkage, mid).1 - reference);
+                if mid_outer <= target {
+                    below = mid;
+                } else {
+                    above = mid;
+                }
+            }
+            return (below, false);
+        }
+        previous_left = left;
+        previous_outer = unwrapped;
+    }
+    (-RIGHT_TURN_LIMIT_DEG, true)
+}

@@ -1,0 +1,453 @@
+//! The objective of eqs. 12–17 and its exact derivatives.
+//!
+//! `F(x) = sum_k f_k^2 + kappa P(x)` with the Ackermann residual of eq. 2,
+//! `f_k = sin(delta_i,k - delta_o,k) - (w/l) sin(delta_i,k) sin(delta_o,k)`, and the penalty
+//! `P = sum_k sum_j max(0, g_j,k)^2` of eqs. 13–14 on the assembly constraints of eq. 15 (plus, when
+//! asked for, a transmission-angle floor, SPEC §3).
+//!
+//! The residual is linear in `(sin delta_o, cos delta_o)`, which are read off the unit vector
+//! along `C2 - A2` (eq. 10): with the sines and cosines of the precision angles computed once per
+//! problem and those of `beta` once per evaluation, an evaluation costs square roots and
+//! arithmetic only. The same objective is exposed as a residual vector `r` with `|r|^2 = F`, and
+//! its Jacobian is derived by hand, triangle by triangle (see [`TangentPoint`]).
+
+use nalgebra::{DMatrix, DVector, RowSVector, SMatrix, Vector2};
+use serde::{Deserialize, Serialize};
+
+use super::design::{BETA, Design, N_VARS};
+use super::kinematics::{Linkage, MIN_BASE_SQ, Pose, perp};
+use super::{Configuration, Vehicle};
+
+/// Which turning directions the objective's precision points cover (SPEC §3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Turns {
+    /// Left turns only, `delta_i` in `[0, delta_i,max]` (the paper's).
+    #[default]
+    Left,
+    /// Left and right turns: the left precision points, plus right-turn points at which the left
+    /// (outer) wheel stands at the Ackermann outer angle of each left point's inner angle.
+    Both,
+}
+
+impl Turns {
+    /// The manifest spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Turns::Left => "left",
+            Turns::Both => "both",
+        }
+    }
+}
+
+/// Settings of the objective and of the metrics' sweep (manifest `[objective]`, SPEC §5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectiveSettings {
+    /// `n`, precision points per turning direction, evenly spaced on `[0, delta_i,max]` inclusive.
+    pub precision_points: usize,
+    /// `kappa`, the penalty constant of eq. 12.
+    pub penalty: f64,
+    /// Turning directions optimized.
+    pub turns: Turns,
+    /// Points of the dense sweep on which metrics are computed.
+    pub sweep_points: usize,
+    /// Optional floor on both transmission angles (degrees), added to the penalty.
+    pub min_transmission_deg: Option<f64>,
+}
+
+impl Default for ObjectiveSettings {
+    /// SPEC §3 defaults: `n = 21`, `kappa = 1e3`, left turns, 401 sweep points, no floor.
+    fn default() -> Self {
+        ObjectiveSettings {
+            precision_points: 21,
+            penalty: 1e3,
+            turns: Turns::Left,
+            sweep_points: 401,
+            min_transmission_deg: None,
+        }
+    }
+}
+
+/// The precision angles `delta_i,k` in degrees (SPEC §3): `n` points evenly spaced on
+/// `[0, delta_i,max]` inclusive; with [`Turns::Both`] also `n - 1` right-turn points
+/// `-delta_oA(delta_i,k)`, `k >= 1`, where the right wheel should stand at `-delta_i,k`.
+pub fn precision_angles_deg(vehicle: &Vehicle, settings: &ObjectiveSettings) -> Vec<f64> {
+    let n = settings.precision_points.max(1);
+    let left: Vec<f64> = if n == 1 {
+        vec![vehicle.max_inner_deg]
+    } else {
+        (0..n)
+            .map(|k| vehicle.max_inner_deg * k as f64 / (n - 1) as f64)
+            .collect()
+    };
+    let mut angles = left.clone();
+    if settings.turns == Turns::Both {
+        angles.extend(
+            left.iter()
+                .filter(|&&inner| inner > 0.0)
+                .map(|&inner| -vehicle.ackermann_outer_rad(inner.to_radians()).to_degrees()),
+        );
+    }
+    angles
+}
+
+/// `F` split into its parts (eq. 12).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Breakdown {
+    /// `F = ackermann + kappa * penalty`.
+    pub objective: f64,
+    /// `sum_k f_k^2` (eq. 2 summed).
+    pub ackermann: f64,
+    /// `P` of eq. 13 (not multiplied by `kappa`).
+    pub penalty: f64,
+}
+
+/// The residual vector, the constraints and their Jacobians at one design (all with respect to the
+/// six variables of eq. 16, `beta` in degrees).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Linearization {
+    /// `r = [f_1..f_m, sqrt(kappa) max(0, g_j,k)..., sqrt(kappa) max(0, q_j,k)...]`, `|r|^2 = F`.
+    pub residuals: DVector<f64>,
+    /// `dr/dx`, one row per residual.
+    pub jacobian: DMatrix<f64>,
+    /// Constraints that must be `<= 0`: `g_j,k` of eq. 15 (point-major, three per point), then the
+    /// transmission terms `q_j,k = |cos mu_j,k| - cos(mu_min)` when a floor is set.
+    pub constraints: DVector<f64>,
+    /// `d constraints / dx`.
+    pub constraint_jacobian: DMatrix<f64>,
+}
+
+/// The objective of one problem: a vehicle, a configuration and the objective settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Objective {
+    vehicle: Vehicle,
+    configuration: Configuration,
+    /// `(sin delta_i,k, cos delta_i,k)`, computed once.
+    precision: Vec<(f64, f64)>,
+    precision_deg: Vec<f64>,
+    kappa: f64,
+    sqrt_kappa: f64,
+    /// `cos(mu_min)`: a transmission angle folded into [0, 90] is at least `mu_min` exactly when
+    /// `|cos mu| <= cos(mu_min)`.
+    transmission_cos_limit: Option<f64>,
+    track_ratio: f64,
+}
+
+impl Objective {
+    /// The objective of `configuration` on `vehicle` under `settings`.
+    pub fn new(
+        vehicle: Vehicle,
+        settings: &ObjectiveSettings,
+        configuration: Configuration,
+    ) -> Objective {
+        let precision_deg = precision_angles_deg(&vehicle, settings);
+        let precision = precision_deg
+            .iter()
+            .map(|d| d.to_radians().sin_cos())
+            .collect();
+        Objective {
+            vehicle,
+            configuration,
+            precision,
+            precision_deg,
+            kappa: settings.penalty,
+            sqrt_kappa: settings.penalty.sqrt(),
+            transmission_cos_limit: settings
+                .min_transmission_deg
+                .map(|deg| deg.to_radians().cos()),
+            track_ratio: vehicle.track_ratio(),
+        }
+    }
+
+    /// The vehicle.
+    pub fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+
+    /// The assembly configuration.
+    pub fn configuration(&self) -> Configuration {
+        self.configuration
+    }
+
+    /// The precision angles in degrees.
+    pub fn precision_deg(&self) -> &[f64] {
+        &self.precision_deg
+    }
+
+    /// `kappa`.
+    pub fn kappa(&self) -> f64 {
+        self.kappa
+    }
+
+    /// Length of the residual vector: one Ackermann residual and three assembly terms per
+    /// precision point, plus two transmission terms per point when a floor is set.
+    pub fn residual_count(&self) -> usize {
+        self.precision.len() * (4 + 2 * usize::from(self.transmission_cos_limit.is_some()))
+    }
+
+    /// Length of the constraint vector of [`Linearization::constraints`].
+    pub fn constraint_count(&self) -> usize {
+        self.precision.len() * (3 + 2 * usize::from(self.transmission_cos_limit.is_some()))
+    }
+
+    /// `F(x)` (eq. 17): the hot path of every solver.
+    #[inline]
+    pub fn value(&self, x: &Design) -> f64 {
+        self.breakdown(x).objective
+    }
+
+    /// `F(x)` with its Ackermann and penalty parts.
+    #[inline]
+    pub fn breakdown(&self, x: &Design) -> Breakdown {
+        let linkage = Linkage::new(&self.vehicle, x, self.configuration);
+        let mut ackermann = 0.0;
+        let mut penalty = 0.0;
+        for &(sin_inner, cos_inner) in &self.precision {
+            let pose = linkage.pose(sin_inner, cos_inner);
+            let f = self.ackermann_residual(&linkage, &pose, sin_inner, cos_inner);
+            ackermann += f * f;
+            for g in pose.constraints {
+                let violation = g.max(0.0);
+                penalty += violation * violation;
+            }
+            if let Some(limit) = self.transmission_cos_limit {
+                for cos_mu in transmission_cosines(&linkage, &pose) {
+                    let violation = (cos_mu.abs() - limit).max(0.0);
+                    penalty += violation * violation;
+                }
+            }
+        }
+        Breakdown {
+            objective: ackermann + self.kappa * penalty,
+            ackermann,
+            penalty,
+        }
+    }
+
+    /// `f` of eq. 2 from `(sin delta_o, cos delta_o)`:
+    /// `sin(delta_i - delta_o) - (w/l) sin delta_i sin delta_o`.
+    #[inline(always)]
+    fn ackermann_residual(
+        &self,
+        linkage: &Linkage,
+        pose: &Pose,
+        sin_inner: f64,
+        cos_inner: f64,
+    ) -> f64 {
+        let (sin_outer, cos_outer) = linkage.outer_sin_cos(pose);
+        sin_inner * cos_outer - cos_inner * sin_outer - self.track_ratio * sin_inner * sin_outer
+    }
+
+    /// The residual vector `r` with `|r|^2 = F` (layout in [`Linearization::residuals`]).
+    pub fn residuals(&self, x: &Design) -> DVector<f64> {
+        self.linearize(x).residuals
+    }
+
+    /// Residuals, constraints and both Jacobians, exact, by forward propagation of derivatives
+    /// through eqs. 3–10 (see [`TangentPoint`]).
+    pub fn linearize(&self, x: &Design) -> Linearization {
+        let n = self.precision.len();
+        let with_transmission = self.transmission_cos_limit.is_some();
+        let mut residuals = DVector::zeros(self.residual_count());
+        let mut jacobian = DMatrix::zeros(self.residual_count(), N_VARS);
+        let mut constraints = DVector::zeros(self.constraint_count());
+        let mut constraint_jacobian = DMatrix::zeros(self.constraint_count(), N_VARS);
+
+        let linkage = Linkage::new(&self.vehicle, x, self.configuration);
+        let pivot = TangentPoint {
+            value: linkage.pivot,
+            grad: unit_column(4, self.vehicle.pivot_direction()),
+        };
+        let right_kingpin = TangentPoint::constant(linkage.right_kingpin);
+        let [a, b, c, d] = [x[0], x[1], x[2], x[3]];
+        let (da, db, dc, dd) = (unit_row(0), unit_row(1), unit_row(2), unit_row(3));
+        let dbeta_rad = unit_row(BETA) * std::f64::consts::PI / 180.0;
+
+        for (k, &(sin_inner, cos_inner)) in self.precision.iter().enumerate() {
+            // eqs. 3-4: C1 = a (cos phi, sin phi), phi = delta_i - beta + 180.
+            let direction = Linkage {
+                arm: 1.0,
+                ..linkage
+            }
+            .left_arm_end(sin_inner, cos_inner);
+            let c1_value = a * direction;
+            let c1 = TangentPoint {
+                value: c1_value,
+                grad: direction * da - a * perp(direction) * dbeta_rad,
+            };
+            let sides = linkage.sides;
+            let (d1, g1, dg1) = triangulate_tangent(&c1, &pivot, (b, db), (c, dc), sides[0]);
+            let (d2, g2, dg2) = triangulate_tangent(&d1, &pivot, (d, dd), (c, dc), sides[1]);
+            let (c2, g3, dg3) =
+                triangulate_tangent(&d2, &right_kingpin, (b, db), (a, da), sides[2]);
+
+            // eq. 10 without atan2: (cos theta, sin theta) is the unit vector along C2 - A2 and
+            // theta = delta_o + beta.
+            let arm = c2.value - linkage.right_kingpin;
+            let length_sq = arm.norm_squared();
+            let (unit, dunit) = if length_sq > 0.0 {
+                let length = length_sq.sqrt();
+                let unit = arm / length;
+                let projector = SMatrix::<f64, 2, 2>::identity() - unit * unit.transpose();
+                (unit, projector * c2.grad / length)
+            } else {
+                (Vector2::new(1.0, 0.0), SMatrix::<f64, 2, 6>::zeros())
+            };
+            let (cb, sb) = (linkage.cos_beta, linkage.sin_beta);
+            let sin_outer = unit.y * cb - unit.x * sb;
+            let cos_outer = unit.x * cb + unit.y * sb;
+            let dsin_outer = dunit.row(1) * cb - dunit.row(0) * sb - cos_outer * dbeta_rad;
+            let dcos_outer = dunit.row(0) * cb + dunit.row(1) * sb + sin_outer * dbeta_rad;
+
+            // eq. 2.
+            residuals[k] = sin_inner * cos_outer
+                - cos_inner * sin_outer
+                - self.track_ratio * sin_inner * sin_outer;
+            jacobian.set_row(
+                k,
+                &(sin_inner * dcos_outer - (cos_inner + self.track_ratio * sin_inner) * dsin_outer),
+            );
+
+            // eqs. 13-15 as residuals sqrt(kappa) max(0, g).
+            for (j, (g, dg)) in [(g1, dg1), (g2, dg2), (g3, dg3)].into_iter().enumerate() {
+                let row = 3 * k + j;
+                constraints[row] = g;
+                constraint_jacobian.set_row(row, &dg);
+                if g > 0.0 {
+                    residuals[n + row] = self.sqrt_kappa * g;
+                    jacobian.set_row(n + row, &(self.sqrt_kappa * dg));
+                }
+            }
+
+            if let Some(limit) = self.transmission_cos_limit {
+                // At D1: tie rod C1D1 against bellcrank arm BD1; at C2: tie rod D2C2 against the
+                // steering arm A2C2. cos mu = u.v / (|u| |v|) with the design lengths as norms.
+                let joints = [
+                    (&c1, &d1, &pivot, b * c, b * dc + c * db),
+                    (&d2, &c2, &right_kingpin, b * a, b * da + a * db),
+                ];
+                for (j, (end, joint, other, norms, dnorms)) in joints.into_iter().enumerate() {
+                    let u = end.value - joint.value;
+                    let v = other.value - joint.value;
+                    let du = end.grad - joint.grad;
+                    let dv = other.grad - joint.grad;
+                    let dot = u.dot(&v);
+                    let ddot = u.transpose() * dv + v.transpose() * du;
+                    let safe_norms = norms.max(f64::MIN_POSITIVE);
+                    let cos_mu = dot / safe_norms;
+                    let dcos_mu = ddot / safe_norms - (dot / (safe_norms * safe_norms)) * dnorms;
+                    let q = cos_mu.abs() - limit;
+                    let dq = cos_mu.signum() * dcos_mu;
+                    let row = 3 * n + 2 * k + j;
+                    constraints[row] = q;
+                    constraint_jacobian.set_row(row, &dq);
+                    if q > 0.0 {
+                        residuals[4 * n + 2 * k + j] = self.sqrt_kappa * q;
+                        jacobian.set_row(4 * n + 2 * k + j, &(self.sqrt_kappa * dq));
+                    }
+                }
+            }
+        }
+        debug_assert!(with_transmission || residuals.len() == 4 * n);
+        Linearization {
+            residuals,
+            jacobian,
+            constraints,
+            constraint_jacobian,
+        }
+    }
+}
+
+/// `cos mu` at `D1` and at `C2` (SPEC §3), with the design lengths `b c` and `b a` as the norms
+/// (equal to the actual ones wherever the triangles close).
+#[inline(always)]
+fn transmission_cosines(linkage: &Linkage, pose: &Pose) -> [f64; 2] {
+    let at_d1 = (pose.c1 - pose.d1).dot(&(linkage.pivot - pose.d1))
+        / (linkage.tie_rod * linkage.crank_arm).max(f64::MIN_POSITIVE);
+    let at_c2 = (pose.d2 - pose.c2).dot(&(linkage.right_kingpin - pose.c2))
+        / (linkage.tie_rod * linkage.arm).max(f64::MIN_POSITIVE);
+    [at_d1, at_c2]
+}
+
+/// A gradient row with respect to the six design variables.
+type Gradient = RowSVector<f64, N_VARS>;
+
+/// A point of the linkage with its derivatives `d point / d x` (2 x 6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TangentPoint {
+    /// The point.
+    pub value: Vector2<f64>,
+    /// Its derivative with respect to `x = [a, b, c, d, e, beta]` (`beta` in degrees).
+    pub grad: SMatrix<f64, 2, N_VARS>,
+}
+
+impl TangentPoint {
+    fn constant(value: Vector2<f64>) -> TangentPoint {
+        TangentPoint {
+            value,
+            grad: SMatrix::zeros(),
+        }
+    }
+}
+
+fn unit_row(index: usize) -> Gradient {
+    let mut row = Gradient::zeros();
+    row[index] = 1.0;
+    row
+}
+
+fn unit_column(index: usize, direction: Vector2<f64>) -> SMatrix<f64, 2, N_VARS> {
+    direction * unit_row(index)
+}
+
+/// Eqs. 5–8 with their derivatives. With `v = P2 - P1`, `S = |v|^2`:
+///
+/// ```text
+/// alpha = 1/2 + (r1^2 - r2^2) / (2S)      d alpha = (r1 dr1 - r2 dr2)/S - (r1^2 - r2^2) dS / (2 S^2)
+/// Q = r1^2/S - alpha^2                     dQ = 2 r1 dr1 / S - r1^2 dS / S^2 - 2 alpha d alpha
+/// gamma = t sqrt(Q)                        d gamma = dQ / (2 gamma)
+/// X = P1 + alpha v + gamma R v             dX = dP1 + v d alpha + alpha dv + R v d gamma + gamma R dv
+/// g = l^2 - r1^2 = -Q S                    dg = -(S dQ + Q dS)
+/// ```
+///
+/// where `dS = 2 v^T dv`. At a triangle that does not close, `gamma = 0` and `d gamma = 0`.
+fn triangulate_tangent(
+    p1: &TangentPoint,
+    p2: &TangentPoint,
+    (r1, dr1): (f64, Gradient),
+    (r2, dr2): (f64, Gradient),
+    side: f64,
+) -> (TangentPoint, f64, Gradient) {
+    let base = p2.value - p1.value;
+    let dbase = p2.grad - p1.grad;
+    let raw_sq = base.norm_squared();
+    let (base_sq, dbase_sq) = if raw_sq > MIN_BASE_SQ {
+        (raw_sq, 2.0 * base.transpose() * dbase)
+    } else {
+        (MIN_BASE_SQ, Gradient::zeros())
+    };
+    let inv = 1.0 / base_sq;
+    let r1_sq = r1 * r1;
+    let spread = r1_sq - r2 * r2;
+    let alpha = 0.5 + 0.5 * spread * inv;
+    let dalpha = (r1 * dr1 - r2 * dr2) * inv - (0.5 * spread * inv * inv) * dbase_sq;
+    let height_sq = r1_sq * inv - alpha * alpha;
+    let dheight_sq = (2.0 * r1 * inv) * dr1 - (r1_sq * inv * inv) * dbase_sq - 2.0 * alpha * dalpha;
+    let (gamma, dgamma) = if height_sq > 0.0 {
+        let gamma = side * height_sq.sqrt();
+        (gamma, dheight_sq / (2.0 * gamma))
+    } else {
+        (0.0, Gradient::zeros())
+    };
+    let rotated = perp(base);
+    let mut rotated_dbase = SMatrix::<f64, 2, N_VARS>::zeros();
+    rotated_dbase.set_row(0, &(-dbase.row(1)));
+    rotated_dbase.set_row(1, &dbase.row(0));
+    let point = TangentPoint {
+        value: p1.value + alpha * base + gamma * rotated,
+        grad: p1.grad + base * dalpha + alpha * dbase + rotated * dgamma + gamma * rotated_dbase,
+    };
+    let constraint = -height_sq * base_sq;
+    let dconstraint = -(base_sq * dheight_sq + height_sq * dbase_sq);
+    (point, constraint, dconstraint)
+}
