@@ -155,24 +155,27 @@ pub fn sweep(objective: &Objective, x: &Design, points: usize) -> Sweep {
             )
         })
         .collect();
-    let (lowest_left, right_locks) = right_turn_range(&linkage, max_inner);
+    let march = RightTurn::march(&linkage, max_inner);
+    let reach = march.reach_deg.clamp(0.0, max_inner);
+    let mut from = 0;
     let right = (0..points)
         .map(|j| {
-            let left_deg = lowest_left * j as f64 / (points - 1) as f64;
+            let inner_deg = reach * j as f64 / (points - 1) as f64;
+            let left_deg = march.left_for_inner(&linkage, inner_deg, &mut from);
             let (pose, right_deg) = pose_at(&linkage, left_deg);
-            let inner_deg = -right_deg;
             let ackermann_outer_deg = ackermann_deg(objective, inner_deg);
             finish_point(
                 &linkage,
                 &pose,
                 left_deg,
                 right_deg,
-                inner_deg,
+                -right_deg,
                 -left_deg,
                 ackermann_outer_deg,
             )
         })
         .collect();
+    let right_locks = march.locks;
     Sweep {
         left,
         right,
@@ -301,52 +304,109 @@ fn finish_point(
     }
 }
 
-/// The left-wheel angle (degrees, `<= 0`) at which a right turn ends, and whether the linkage
-/// locks first. The linkage is marched from straight ahead in steps of
-/// [`RIGHT_TURN_STEP_DEG`], following `delta_o` continuously; the step where the right wheel passes
-/// `-delta_i,max` or a triangle stops closing is refined by bisection.
-fn right_turn_range(linkage: &Linkage, max_inner_deg: f64) -> (f64, bool) {
-    let target = -max_inner_deg;
-    let (straight, mut previous_outer) = pose_at(linkage, 0.0);
-    if !straight.closes() {
-        return (0.0, true);
-    }
-    let mut previous_left = 0.0;
-    let steps = (RIGHT_TURN_LIMIT_DEG / RIGHT_TURN_STEP_DEG).round() as usize;
-    for k in 1..=steps {
-        let left = -(k as f64) * RIGHT_TURN_STEP_DEG;
-        let (pose, outer) = pose_at(linkage, left);
-        if !pose.closes() {
-            // Bisect the lock: `closed` always closes, `open` does not.
-            let (mut closed, mut open) = (previous_left, left);
-            for _ in 0..BISECTION_STEPS {
-                let mid = 0.5 * (closed + open);
-                if pose_at(linkage, mid).0.closes() {
-                    closed = mid;
-                } else {
-                    open = mid;
+/// A right turn marched from straight ahead: the left wheel driven to negative angles in steps of
+/// [`RIGHT_TURN_STEP_DEG`], the right wheel's angle followed continuously, until the right wheel
+/// reaches `-delta_i,max` (refined by bisection), a triangle stops closing (the lock, refined by
+/// bisection), or the left wheel passes [`RIGHT_TURN_LIMIT_DEG`].
+struct RightTurn {
+    /// `(delta_i, -delta_o unwrapped)` at each step, from straight ahead to the end of the turn.
+    samples: Vec<(f64, f64)>,
+    /// The largest right-wheel (inner) angle reached.
+    reach_deg: f64,
+    /// True unless the right wheel reached `delta_i,max`.
+    locks: bool,
+}
+
+impl RightTurn {
+    fn march(linkage: &Linkage, max_inner_deg: f64) -> RightTurn {
+        let (straight, straight_outer) = pose_at(linkage, 0.0);
+        let mut samples = vec![(0.0, -straight_outer)];
+        let mut locks = true;
+        if straight.closes() {
+            let steps = (RIGHT_TURN_LIMIT_DEG / RIGHT_TURN_STEP_DEG).round() as usize;
+            for k in 1..=steps {
+                let (previous_left, previous_inner) = *samples.last().expect("never empty");
+                let left = -(k as f64) * RIGHT_TURN_STEP_DEG;
+                let (pose, outer) = pose_at(linkage, left);
+                let follow = |outer: f64| previous_inner - wrap_deg(outer + previous_inner);
+                if !pose.closes() {
+                    // The lock: `closed` always closes, `open` never.
+                    let (mut closed, mut open) = (previous_left, left);
+                    for _ in 0..BISECTION_STEPS {
+                        let mid = 0.5 * (closed + open);
+                        if pose_at(linkage, mid).0.closes() {
+                            closed = mid;
+                        } else {
+                            open = mid;
+                        }
+                    }
+                    samples.push((closed, follow(pose_at(linkage, closed).1)));
+                    break;
                 }
-            }
-            return (closed, true);
-        }
-        let unwrapped = previous_outer + wrap_deg(outer - previous_outer);
-        if unwrapped <= target {
-            // Bisect the crossing of `delta_o = target`, following the angle continuously.
-            let reference = previous_outer;
-            let (mut above, mut below) = (previous_left, left);
-            for _ in 0..BISECTION_STEPS {
-                let mid = 0.5 * (above + below);
-                let mid_outer = reference + wrap_deg(pose_at(linkage, mid).1 - reference);
-                if mid_outer <= target {
-                    below = mid;
-                } else {
-                    above = mid;
+                let inner = follow(outer);
+                if inner >= max_inner_deg {
+                    let (mut short, mut past) = (previous_left, left);
+                    for _ in 0..BISECTION_STEPS {
+                        let mid = 0.5 * (short + past);
+                        if follow(pose_at(linkage, mid).1) >= max_inner_deg {
+                            past = mid;
+                        } else {
+                            short = mid;
+                        }
+                    }
+                    samples.push((past, follow(pose_at(linkage, past).1)));
+                    locks = false;
+                    break;
                 }
+                samples.push((left, inner));
             }
-            return (below, false);
         }
-        previous_left = left;
-        previous_outer = unwrapped;
+        let reach_deg = samples.iter().map(|s| s.1).fold(0.0_f64, f64::max);
+        RightTurn {
+            samples,
+            reach_deg: if locks { reach_deg } else { max_inner_deg },
+            locks,
+        }
     }
-    (-RIGHT_TURN_LIMIT_DEG, true)
+
+    /// The left-wheel angle at which the right wheel first stands at the inner angle `target`
+    /// (degrees), found on the first marched step that brackets it (searching from `*from`, which
+    /// is advanced: targets come in increasing order) by the Illinois variant of regula falsi.
+    fn left_for_inner(&self, linkage: &Linkage, target: f64, from: &mut usize) -> f64 {
+        while *from + 1 < self.samples.len() && self.samples[*from + 1].1 < target {
+            *from += 1;
+        }
+        let (x0, y0) = self.samples[*from];
+        if y0 >= target || *from + 1 == self.samples.len() {
+            return x0;
+        }
+        let (x1, y1) = self.samples[*from + 1];
+        let reference = y0;
+        let inner_at = |left: f64| reference - wrap_deg(pose_at(linkage, left).1 + reference);
+        let (mut lo, mut flo, mut hi, mut fhi) = (x0, y0 - target, x1, y1 - target);
+        let mut side = 0;
+        for _ in 0..BISECTION_STEPS {
+            let x = (lo * fhi - hi * flo) / (fhi - flo);
+            let fx = inner_at(x) - target;
+            if fx == 0.0 || (hi - lo).abs() < 1e-13 {
+                return x;
+            }
+            if (fx < 0.0) == (flo < 0.0) {
+                lo = x;
+                flo = fx;
+                if side == -1 {
+                    fhi *= 0.5;
+                }
+                side = -1;
+            } else {
+                hi = x;
+                fhi = fx;
+                if side == 1 {
+                    flo *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        (lo * fhi - hi * flo) / (fhi - flo)
+    }
 }

@@ -56,13 +56,11 @@ pub fn objective(
     precision_deg: &[f64],
     kappa: f64,
 ) -> f64 {
-    let ratio = vehicle.track / vehicle.wheelbase;
     let mut ackermann = 0.0;
     let mut penalty = 0.0;
     for &inner_deg in precision_deg {
         let (outer, g) = outer_deg(vehicle, x, configuration, inner_deg);
-        let (di, d_o) = (inner_deg.to_radians(), outer.to_radians());
-        let f = (di - d_o).sin() - ratio * di.sin() * d_o.sin(); // eq. 2
+        let f = ackermann_residual(vehicle, inner_deg, outer); // eq. 2
         ackermann += f * f;
         penalty += g.iter().map(|&gj| gj.max(0.0).powi(2)).sum::<f64>(); // eqs. 13-14
     }
@@ -79,4 +77,11 @@ pub fn ackermann_outer_deg(vehicle: &Vehicle, inner_deg: f64) -> f64 {
     (1.0 / (vehicle.track / vehicle.wheelbase + cot))
         .atan()
         .to_degrees()
+}
+
+/// The Ackermann residual of eq. 2 for a pair of wheel angles in degrees:
+/// `f = sin(delta_i - delta_o) - (w/l) sin(delta_i) sin(delta_o)`.
+pub fn ackermann_residual(vehicle: &Vehicle, inner_deg: f64, outer_deg: f64) -> f64 {
+    let (di, d_o) = (inner_deg.to_radians(), outer_deg.to_radians());
+    (di - d_o).sin() - vehicle.track / vehicle.wheelbase * di.sin() * d_o.sin()
 }

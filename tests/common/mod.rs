@@ -1,0 +1,62 @@
+//! Shared helpers of the integration tests: seeded random designs.
+#![allow(dead_code)]
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use steerbench::model::{Configuration, Design, Linkage, Objective, ObjectiveSettings, Vehicle};
+
+/// The public reference design of issue 2: `F ~ 3.5879e-05` in configuration (-1, -1, -1).
+pub const PUBLIC_DESIGN: Design = [8.0, 46.2289, 11.99238, 12.65971, 13.0, 296.04301];
+
+/// The paper's bounds.
+pub const LOWER: Design = [8.0, 20.0, 5.0, 5.0, -13.0, 225.0];
+pub const UPPER: Design = [20.0, 50.0, 20.0, 20.0, 13.0, 315.0];
+
+pub fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
+/// A design uniform in the paper's bounds widened by `widen` times their width on each side.
+pub fn random_design(rng: &mut ChaCha8Rng, widen: f64) -> Design {
+    std::array::from_fn(|i| {
+        let width = UPPER[i] - LOWER[i];
+        rng.random_range(LOWER[i] - widen * width..=UPPER[i] + widen * width)
+    })
+}
+
+/// A design in the bounds whose three triangles close with room to spare (every `g <= -margin`,
+/// relative to the squared link length) at every precision point and at every sweep point:
+/// away from toggle, so derivatives are smooth and lengths well defined.
+pub fn random_assembling_design(
+    rng: &mut ChaCha8Rng,
+    vehicle: &Vehicle,
+    configuration: Configuration,
+    margin: f64,
+) -> Option<Design> {
+    for _ in 0..200_000 {
+        let x = random_design(rng, 0.0);
+        let linkage = Linkage::new(vehicle, &x, configuration);
+        let ok = (0..=80).all(|j| {
+            let inner = (vehicle.max_inner_deg * j as f64 / 80.0).to_radians();
+            let pose = linkage.pose(inner.sin(), inner.cos());
+            let radii = [x[1], x[3], x[1]];
+            pose.constraints
+                .iter()
+                .zip(radii)
+                .all(|(&g, r)| g <= -margin * r * r)
+        });
+        if ok {
+            return Some(x);
+        }
+    }
+    None
+}
+
+/// The paper's objective (n = 21, kappa = 1e3, left turns) for a configuration.
+pub fn paper_objective(configuration: Configuration) -> Objective {
+    Objective::new(
+        Vehicle::default(),
+        &ObjectiveSettings::default(),
+        configuration,
+    )
+}

@@ -1,0 +1,360 @@
+//! The six-bar model against real values: the public reference design, the straightforward form,
+//! link lengths along the sweep, symmetry, the Ackermann identities and the penalty.
+
+mod common;
+
+use common::*;
+use nalgebra::Vector2;
+use steerbench::model::kinematics::wrap_deg;
+use steerbench::model::{
+    Configuration, Linkage, Objective, ObjectiveSettings, Pivot, Status, Turns, Vehicle, metrics,
+    reference,
+};
+
+fn vehicles() -> [Vehicle; 2] {
+    let offset = Vehicle::default();
+    let fore_aft = Vehicle {
+        pivot: Pivot::ForeAft,
+        ..offset
+    };
+    [offset, fore_aft]
+}
+
+#[test]
+fn public_design_reproduces_the_published_values() {
+    let objective = paper_objective(Configuration::PAPER);
+    let m = metrics::evaluate(&objective, &PUBLIC_DESIGN, 401);
+    assert!(
+        (m.objective - 3.5879e-05).abs() / 3.5879e-05 < 1e-4,
+        "F = {}",
+        m.objective
+    );
+    assert_eq!(m.penalty, 0.0);
+    assert!(m.assembles);
+    assert_eq!(m.status, Status::Ok);
+    assert!(
+        (m.max_err_deg - 0.129).abs() < 5e-4,
+        "max error {}",
+        m.max_err_deg
+    );
+    assert_eq!(m.worst_inner_deg, 40.0);
+    // The straightforward form agrees to rounding.
+    let slow = reference::objective(
+        objective.vehicle(),
+        &PUBLIC_DESIGN,
+        Configuration::PAPER,
+        objective.precision_deg(),
+        1e3,
+    );
+    assert!((slow - m.objective).abs() <= 1e-12 * slow);
+}
+
+#[test]
+fn fast_objective_matches_the_straightforward_form_everywhere() {
+    let mut rng = rng(1);
+    let mut unassembled = 0;
+    for vehicle in vehicles() {
+        for turns in [Turns::Left, Turns::Both] {
+            let settings = ObjectiveSettings {
+                turns,
+                ..ObjectiveSettings::default()
+            };
+            for configuration in Configuration::all() {
+                let objective = Objective::new(vehicle, &settings, configuration);
+                for _ in 0..150 {
+                    let x = random_design(&mut rng, 0.5);
+                    let fast = objective.value(&x);
+                    let slow = reference::objective(
+                        &vehicle,
+                        &x,
+                        configuration,
+                        objective.precision_deg(),
+                        settings.penalty,
+                    );
+                    assert!(
+                        (fast - slow).abs() <= 1e-9 * slow.abs().max(1e-9),
+                        "{x:?} {configuration}: fast {fast} slow {slow}"
+                    );
+                    unassembled += usize::from(objective.breakdown(&x).penalty > 0.0);
+                    // delta_o agrees at an arbitrary angle too.
+                    let linkage = Linkage::new(&vehicle, &x, configuration);
+                    let inner = -35.0 + 75.0 * (unassembled % 97) as f64 / 96.0;
+                    let (s, c) = inner.to_radians().sin_cos();
+                    let fast_outer = linkage.outer_deg(&linkage.pose(s, c));
+                    let (slow_outer, _) = reference::outer_deg(&vehicle, &x, configuration, inner);
+                    assert!(wrap_deg(fast_outer - slow_outer).abs() < 1e-9);
+                }
+            }
+        }
+    }
+    assert!(
+        unassembled > 100,
+        "the sample must cover unassembled designs too"
+    );
+}
+
+#[test]
+fn all_seven_link_lengths_are_preserved_along_the_sweep() {
+    let mut rng = rng(2);
+    for vehicle in vehicles() {
+        for configuration in Configuration::all() {
+            let mut found = 0;
+            for _ in 0..6 {
+                let Some(x) = random_assembling_design(&mut rng, &vehicle, configuration, 1e-4)
+                else {
+                    continue;
+                };
+                found += 1;
+                let [a, b, c, d, e, _] = x;
+                let linkage = Linkage::new(&vehicle, &x, configuration);
+                let pivot = vehicle.pivot_point(e);
+                let a2 = vehicle.right_kingpin();
+                for j in 0..=400 {
+                    let inner = (vehicle.max_inner_deg * j as f64 / 400.0).to_radians();
+                    let p = linkage.pose(inner.sin(), inner.cos());
+                    let lengths = [
+                        (p.c1 - Vector2::zeros()).norm() - a,
+                        (p.d1 - p.c1).norm() - b,
+                        (p.d1 - pivot).norm() - c,
+                        (p.d2 - p.d1).norm() - d,
+                        (p.d2 - pivot).norm() - c,
+                        (p.c2 - p.d2).norm() - b,
+                        (p.c2 - a2).norm() - a,
+                    ];
+                    for (k, err) in lengths.iter().enumerate() {
+                        assert!(
+                            err.abs() < 1e-9,
+                            "link {k} off by {err} for {x:?} ({configuration})"
+                        );
+                    }
+                    assert!(p.closes());
+                }
+            }
+            assert!(
+                found >= 3,
+                "too few assembling designs in {configuration} ({:?})",
+                vehicle.pivot
+            );
+        }
+    }
+}
+
+/// A mirror-symmetric linkage (e = 0): the bellcrank ends placed symmetrically about the centre
+/// line, the tie rod length chosen to join them to the arms, and the configuration read off the
+/// sides on which the triangles close.
+fn symmetric_linkage(
+    vehicle: &Vehicle,
+    a: f64,
+    c: f64,
+    d: f64,
+    beta: f64,
+    crank_up: bool,
+) -> ([f64; 6], Configuration) {
+    let pivot = vehicle.pivot_point(0.0);
+    let half = (d / (2.0 * c)).asin();
+    let up = if crank_up { 1.0 } else { -1.0 };
+    let d1 = pivot + c * Vector2::new(-half.sin(), up * half.cos());
+    let d2 = Vector2::new(vehicle.track - d1.x, d1.y);
+    let angle = (180.0 - beta).to_radians();
+    let c1 = a * Vector2::new(angle.cos(), angle.sin());
+    let c2 = Vector2::new(vehicle.track - c1.x, c1.y);
+    let b = (d1 - c1).norm();
+    let side = |p1: Vector2<f64>, p2: Vector2<f64>, x: Vector2<f64>| {
+        let v = p2 - p1;
+        let w = x - p1;
+        (v.x * w.y - v.y * w.x).signum() as i64
+    };
+    let configuration = Configuration::new([
+        side(c1, pivot, d1),
+        side(d1, pivot, d2),
+        side(d2, vehicle.right_kingpin(), c2),
+    ])
+    .unwrap();
+    ([a, b, c, d, 0.0, beta], configuration)
+}
+
+#[test]
+fn symmetric_linkage_points_straight_ahead_and_turns_both_ways_alike() {
+    let vehicle = Vehicle::default();
+    for (a, c, d, beta, up) in [
+        (10.0, 8.0, 8.0, 280.0, false),
+        (14.0, 14.0, 18.0, 290.0, false),
+        (10.0, 12.0, 18.0, 295.0, false),
+    ] {
+        let (x, configuration) = symmetric_linkage(&vehicle, a, c, d, beta, up);
+        let objective = Objective::new(vehicle, &ObjectiveSettings::default(), configuration);
+        let linkage = Linkage::new(&vehicle, &x, configuration);
+        let straight = linkage.outer_deg(&linkage.pose(0.0, 1.0));
+        assert!(straight.abs() < 1e-9, "{x:?}: delta_o(0) = {straight}");
+        // Mirror identity: if the left wheel at delta_i turns the right one to delta_o, then the left
+        // wheel at -delta_o turns the right one to -delta_i.
+        for j in 1..=20 {
+            let inner = 2.0 * j as f64;
+            let (s, c) = inner.to_radians().sin_cos();
+            let pose = linkage.pose(s, c);
+            if !pose.closes() {
+                break;
+            }
+            let outer = linkage.outer_deg(&pose);
+            let (s, c) = (-outer).to_radians().sin_cos();
+            let mirrored = linkage.pose(s, c);
+            assert!(mirrored.closes());
+            let back = linkage.outer_deg(&mirrored);
+            assert!(
+                (back + inner).abs() < 1e-9,
+                "{x:?}: {inner} -> {outer} -> {back}"
+            );
+        }
+        let m = metrics::evaluate(&objective, &x, 401);
+        assert_eq!(m.status, Status::Ok, "{x:?} {configuration}");
+        assert!(!m.right_locks, "{x:?} locks turning right");
+        assert!((m.right_reach_deg - vehicle.max_inner_deg).abs() < 1e-9);
+        assert!((m.worst_inner_deg - m.worst_right_inner_deg).abs() < 1e-9);
+        let sweep = metrics::sweep(&objective, &x, 401);
+        for (left, right) in sweep.left.iter().zip(&sweep.right) {
+            assert!((left.inner_deg - right.inner_deg).abs() < 1e-9);
+            assert!(
+                (left.error_deg - right.error_deg).abs() < 1e-8,
+                "{left:?} {right:?}"
+            );
+        }
+        assert!(
+            (m.max_err_deg - m.max_err_right_deg).abs() < 1e-8,
+            "{x:?}: left {} right {}",
+            m.max_err_deg,
+            m.max_err_right_deg
+        );
+    }
+}
+
+#[test]
+fn ackermann_angle_satisfies_the_cotangent_identity() {
+    for vehicle in [
+        Vehicle::default(),
+        Vehicle {
+            track: 150.0,
+            wheelbase: 260.0,
+            ..Vehicle::default()
+        },
+    ] {
+        let ratio = vehicle.track / vehicle.wheelbase;
+        assert_eq!(vehicle.ackermann_outer_rad(0.0), 0.0);
+        for j in 1..=80 {
+            let inner = 0.5 * j as f64;
+            let outer = vehicle.ackermann_outer_rad(inner.to_radians()).to_degrees();
+            let identity = 1.0 / outer.to_radians().tan() - 1.0 / inner.to_radians().tan();
+            assert!((identity - ratio).abs() < 1e-12, "{inner}: {identity}");
+            assert!(outer < inner && outer > 0.0);
+            assert!((outer - reference::ackermann_outer_deg(&vehicle, inner)).abs() < 1e-12);
+            // eq. 2 vanishes exactly on the Ackermann pair, and not on a nearby one.
+            assert!(reference::ackermann_residual(&vehicle, inner, outer).abs() < 1e-15);
+            assert!(reference::ackermann_residual(&vehicle, inner, outer + 0.1).abs() > 1e-4);
+            // Right turns: the same signed identity, the left wheel now outer at -outer turning the
+            // right (inner) wheel to -inner.
+            let right = vehicle
+                .ackermann_outer_rad((-outer).to_radians())
+                .to_degrees();
+            assert!((right + inner).abs() < 1e-9, "{right} {inner}");
+        }
+    }
+}
+
+#[test]
+fn penalty_is_zero_exactly_when_every_precision_point_closes() {
+    let mut rng = rng(3);
+    let (mut closing, mut open) = (0, 0);
+    for configuration in Configuration::all() {
+        let objective = paper_objective(configuration);
+        for _ in 0..400 {
+            let x = random_design(&mut rng, 0.1);
+            let linkage = Linkage::new(objective.vehicle(), &x, configuration);
+            let all_close = objective.precision_deg().iter().all(|d| {
+                let (s, c) = d.to_radians().sin_cos();
+                linkage.pose(s, c).closes()
+            });
+            let b = objective.breakdown(&x);
+            assert_eq!(b.penalty == 0.0, all_close, "{x:?} {configuration}");
+            assert!((b.objective - (b.ackermann + 1e3 * b.penalty)).abs() <= 1e-12 * b.objective);
+            if all_close {
+                closing += 1;
+            } else {
+                open += 1;
+            }
+        }
+    }
+    assert!(closing > 50 && open > 50, "closing {closing}, open {open}");
+}
+
+#[test]
+fn residual_vector_squares_to_the_objective() {
+    let mut rng = rng(4);
+    for settings in [
+        ObjectiveSettings::default(),
+        ObjectiveSettings {
+            turns: Turns::Both,
+            min_transmission_deg: Some(35.0),
+            ..ObjectiveSettings::default()
+        },
+    ] {
+        for configuration in Configuration::all() {
+            let objective = Objective::new(Vehicle::default(), &settings, configuration);
+            for _ in 0..50 {
+                let x = random_design(&mut rng, 0.2);
+                let r = objective.residuals(&x);
+                assert_eq!(r.len(), objective.residual_count());
+                let f = objective.value(&x);
+                assert!(
+                    (r.norm_squared() - f).abs() <= 1e-10 * f.max(1e-12),
+                    "{x:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn flipped_and_unassembled_designs_are_told_apart() {
+    let mut rng = rng(5);
+    let (mut flipped, mut unassembled, mut ok) = (0, 0, 0);
+    for configuration in Configuration::all() {
+        let objective = paper_objective(configuration);
+        for _ in 0..300 {
+            let x = random_design(&mut rng, 0.0);
+            let m = metrics::evaluate(&objective, &x, 101);
+            match m.status {
+                Status::Flipped => {
+                    flipped += 1;
+                    assert!(m.assembles && m.straight_outer_deg.abs() > 90.0);
+                    assert!(m.max_err_deg > 90.0, "a flipped design is never accurate");
+                }
+                Status::Unassembled => {
+                    unassembled += 1;
+                    assert!(!m.assembles);
+                }
+                Status::Ok => {
+                    ok += 1;
+                    assert!(m.assembles && m.straight_outer_deg.abs() <= 90.0);
+                }
+            }
+        }
+    }
+    assert!(
+        flipped > 0 && unassembled > 0 && ok > 0,
+        "{flipped} {unassembled} {ok}"
+    );
+}
+
+#[test]
+fn wrap_keeps_angles_in_the_half_open_interval() {
+    for (angle, wrapped) in [
+        (180.0, 180.0),
+        (-180.0, 180.0),
+        (190.0, -170.0),
+        (-190.0, 170.0),
+        (540.0, 180.0),
+        (0.0, 0.0),
+        (359.0, -1.0),
+    ] {
+        assert_eq!(wrap_deg(angle), wrapped, "{angle}");
+    }
+}
