@@ -1,1 +1,44 @@
-fn main() {}
+//! The model's hot paths: the objective for n = 21 precision points (fast and straightforward
+//! forms), the residual vector with its exact Jacobian, and the 401-point metrics.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use steerbench::model::{Configuration, Objective, ObjectiveSettings, Vehicle, metrics, reference};
+
+const PUBLIC_DESIGN: [f64; 6] = [8.0, 46.2289, 11.99238, 12.65971, 13.0, 296.04301];
+
+fn model(c: &mut Criterion) {
+    let objective = Objective::new(
+        Vehicle::default(),
+        &ObjectiveSettings::default(),
+        Configuration::PAPER,
+    );
+    let x = PUBLIC_DESIGN;
+    let mut group = c.benchmark_group("model");
+    group.throughput(Throughput::Elements(1));
+    group.bench_function("objective_n21", |b| {
+        b.iter(|| objective.value(black_box(&x)))
+    });
+    group.bench_function("objective_n21_reference_form", |b| {
+        b.iter(|| {
+            reference::objective(
+                objective.vehicle(),
+                black_box(&x),
+                Configuration::PAPER,
+                objective.precision_deg(),
+                1e3,
+            )
+        })
+    });
+    group.bench_function("residuals_and_jacobian_n21", |b| {
+        b.iter(|| objective.linearize(black_box(&x)))
+    });
+    group.bench_function("metrics_401", |b| {
+        b.iter(|| metrics::evaluate(&objective, black_box(&x), 401))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, model);
+criterion_main!(benches);

@@ -15,6 +15,9 @@
 //! out of the same numbers. A triangle that cannot close (`g > 0`) takes `h = 0` (SPEC §2), so the
 //! pose stays finite and the penalty of eq. 13 acts.
 
+// Lane loops index several arrays in lockstep; iterators over one of them would hide that.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::Vector2;
 
 use super::Configuration;
@@ -44,21 +47,70 @@ pub struct Triangle {
 /// Triangulation of eqs. 5–8 (see the module docs for the form used).
 #[inline(always)]
 pub fn triangulate(p1: Vector2<f64>, p2: Vector2<f64>, r1: f64, r2: f64, side: f64) -> Triangle {
-    let base = p2 - p1;
-    let base_sq = base.norm_squared().max(MIN_BASE_SQ);
-    let inv_base_sq = 1.0 / base_sq;
-    let r1_sq = r1 * r1;
-    let alpha = 0.5 + 0.5 * (r1_sq - r2 * r2) * inv_base_sq;
-    let height_sq = r1_sq * inv_base_sq - alpha * alpha;
-    let gamma = if height_sq > 0.0 {
-        side * height_sq.sqrt()
-    } else {
-        0.0
-    };
+    let (x, y, g) = triangulate_lanes(&[p1.x], &[p1.y], &[p2.x], &[p2.y], r1, r2, side);
     Triangle {
-        point: p1 + alpha * base + gamma * perp(base),
-        constraint: -height_sq * base_sq,
+        point: Vector2::new(x[0], y[0]),
+        constraint: g[0],
     }
+}
+
+/// [`triangulate`] for `L` triangles with the same radii at once, without branches.
+#[inline(always)]
+fn triangulate_lanes<const L: usize>(
+    p1x: &[f64; L],
+    p1y: &[f64; L],
+    p2x: &[f64; L],
+    p2y: &[f64; L],
+    r1: f64,
+    r2: f64,
+    side: f64,
+) -> ([f64; L], [f64; L], [f64; L]) {
+    let r1_sq = r1 * r1;
+    let half_spread = 0.5 * (r1_sq - r2 * r2);
+    let mut x = [0.0; L];
+    let mut y = [0.0; L];
+    let mut g = [0.0; L];
+    for l in 0..L {
+        let vx = p2x[l] - p1x[l];
+        let vy = p2y[l] - p1y[l];
+        let base_sq = (vx * vx + vy * vy).max(MIN_BASE_SQ);
+        let inv_base_sq = 1.0 / base_sq;
+        let alpha = 0.5 + half_spread * inv_base_sq;
+        let height_sq = r1_sq * inv_base_sq - alpha * alpha;
+        // h = 0 where the triangle cannot close (SPEC §2); max() also maps a NaN to 0.
+        let gamma = side * height_sq.max(0.0).sqrt();
+        x[l] = p1x[l] + alpha * vx - gamma * vy;
+        y[l] = p1y[l] + alpha * vy + gamma * vx;
+        g[l] = -height_sq * base_sq;
+    }
+    (x, y, g)
+}
+
+/// `L` poses side by side (the fields of [`Pose`], one array per coordinate).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Poses<const L: usize> {
+    /// `C1` (eq. 3).
+    pub c1x: [f64; L],
+    /// `C1` (eq. 3).
+    pub c1y: [f64; L],
+    /// `D1` (eq. 6).
+    pub d1x: [f64; L],
+    /// `D1` (eq. 6).
+    pub d1y: [f64; L],
+    /// `D2` (eq. 7).
+    pub d2x: [f64; L],
+    /// `D2` (eq. 7).
+    pub d2y: [f64; L],
+    /// `C2` (eq. 8).
+    pub c2x: [f64; L],
+    /// `C2` (eq. 8).
+    pub c2y: [f64; L],
+    /// `l1^2 - b^2` (eq. 15).
+    pub g1: [f64; L],
+    /// `l2^2 - d^2` (eq. 15).
+    pub g2: [f64; L],
+    /// `l3^2 - b^2` (eq. 15).
+    pub g3: [f64; L],
 }
 
 /// The linkage a design and a configuration make on a vehicle, with everything that does not
@@ -138,28 +190,64 @@ impl Linkage {
     /// The pose at the left-wheel angle `delta_i` given by its sine and cosine (eqs. 3–8).
     #[inline(always)]
     pub fn pose(&self, sin_inner: f64, cos_inner: f64) -> Pose {
-        let c1 = self.left_arm_end(sin_inner, cos_inner);
-        let t1 = triangulate(c1, self.pivot, self.tie_rod, self.crank_arm, self.sides[0]);
-        let t2 = triangulate(
-            t1.point,
-            self.pivot,
+        let p = self.poses(&[sin_inner], &[cos_inner]);
+        Pose {
+            c1: Vector2::new(p.c1x[0], p.c1y[0]),
+            d1: Vector2::new(p.d1x[0], p.d1y[0]),
+            d2: Vector2::new(p.d2x[0], p.d2y[0]),
+            c2: Vector2::new(p.c2x[0], p.c2y[0]),
+            constraints: [p.g1[0], p.g2[0], p.g3[0]],
+        }
+    }
+
+    /// The poses at `L` left-wheel angles at once (eqs. 3–8), lane by lane and without branches,
+    /// so that the compiler can keep the lanes in SIMD registers. [`Linkage::pose`] is the one-lane
+    /// case, so there is one implementation of the position solution.
+    #[inline(always)]
+    pub fn poses<const L: usize>(&self, sin_inner: &[f64; L], cos_inner: &[f64; L]) -> Poses<L> {
+        let mut c1x = [0.0; L];
+        let mut c1y = [0.0; L];
+        for l in 0..L {
+            // eqs. 3-4: cos phi = -cos(delta_i - beta), sin phi = -sin(delta_i - beta).
+            c1x[l] = -self.arm * (cos_inner[l] * self.cos_beta + sin_inner[l] * self.sin_beta);
+            c1y[l] = -self.arm * (sin_inner[l] * self.cos_beta - cos_inner[l] * self.sin_beta);
+        }
+        let bx = [self.pivot.x; L];
+        let by = [self.pivot.y; L];
+        let ax = [self.right_kingpin.x; L];
+        let ay = [self.right_kingpin.y; L];
+        let (d1x, d1y, g1) = triangulate_lanes(
+            &c1x,
+            &c1y,
+            &bx,
+            &by,
+            self.tie_rod,
+            self.crank_arm,
+            self.sides[0],
+        );
+        let (d2x, d2y, g2) = triangulate_lanes(
+            &d1x,
+            &d1y,
+            &bx,
+            &by,
             self.crank_base,
             self.crank_arm,
             self.sides[1],
         );
-        let t3 = triangulate(
-            t2.point,
-            self.right_kingpin,
-            self.tie_rod,
-            self.arm,
-            self.sides[2],
-        );
-        Pose {
-            c1,
-            d1: t1.point,
-            d2: t2.point,
-            c2: t3.point,
-            constraints: [t1.constraint, t2.constraint, t3.constraint],
+        let (c2x, c2y, g3) =
+            triangulate_lanes(&d2x, &d2y, &ax, &ay, self.tie_rod, self.arm, self.sides[2]);
+        Poses {
+            c1x,
+            c1y,
+            d1x,
+            d1y,
+            d2x,
+            d2y,
+            c2x,
+            c2y,
+            g1,
+            g2,
+            g3,
         }
     }
 
@@ -168,18 +256,31 @@ impl Linkage {
     /// reads as the angle 0 of that vector, as `atan2(0, 0)` does.
     #[inline(always)]
     pub fn outer_sin_cos(&self, pose: &Pose) -> (f64, f64) {
-        let arm = pose.c2 - self.right_kingpin;
-        let length_sq = arm.norm_squared();
-        let (cos_theta, sin_theta) = if length_sq > 0.0 {
+        let (s, c) = self.outer_sin_cos_lanes(&[pose.c2.x], &[pose.c2.y]);
+        (s[0], c[0])
+    }
+
+    /// [`Linkage::outer_sin_cos`] for `L` poses at once, given their `C2`.
+    #[inline(always)]
+    pub fn outer_sin_cos_lanes<const L: usize>(
+        &self,
+        c2x: &[f64; L],
+        c2y: &[f64; L],
+    ) -> ([f64; L], [f64; L]) {
+        let mut sin_outer = [0.0; L];
+        let mut cos_outer = [0.0; L];
+        for l in 0..L {
+            let ux = c2x[l] - self.right_kingpin.x;
+            let uy = c2y[l] - self.right_kingpin.y;
+            let length_sq = ux * ux + uy * uy;
             let inv = 1.0 / length_sq.sqrt();
-            (arm.x * inv, arm.y * inv)
-        } else {
-            (1.0, 0.0)
-        };
-        (
-            sin_theta * self.cos_beta - cos_theta * self.sin_beta,
-            cos_theta * self.cos_beta + sin_theta * self.sin_beta,
-        )
+            let degenerate = length_sq <= 0.0 || length_sq.is_nan();
+            let cos_theta = if degenerate { 1.0 } else { ux * inv };
+            let sin_theta = if degenerate { 0.0 } else { uy * inv };
+            sin_outer[l] = sin_theta * self.cos_beta - cos_theta * self.sin_beta;
+            cos_outer[l] = cos_theta * self.cos_beta + sin_theta * self.sin_beta;
+        }
+        (sin_outer, cos_outer)
     }
 
     /// `delta_o` in degrees, wrapped into (-180, 180] (eq. 10 written with `atan2`).

@@ -11,11 +11,14 @@
 //! arithmetic only. The same objective is exposed as a residual vector `r` with `|r|^2 = F`, and
 //! its Jacobian is derived by hand, triangle by triangle (see [`TangentPoint`]).
 
+// Lane loops index several arrays in lockstep; iterators over one of them would hide that.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{DMatrix, DVector, RowSVector, SMatrix, Vector2};
 use serde::{Deserialize, Serialize};
 
 use super::design::{BETA, Design, N_VARS};
-use super::kinematics::{Linkage, MIN_BASE_SQ, Pose, perp};
+use super::kinematics::{Linkage, MIN_BASE_SQ, perp};
 use super::{Configuration, Vehicle};
 
 /// Which turning directions the objective's precision points cover (SPEC §3).
@@ -91,6 +94,32 @@ pub fn precision_angles_deg(vehicle: &Vehicle, settings: &ObjectiveSettings) -> 
     angles
 }
 
+/// Precision points evaluated side by side by [`Objective::breakdown`].
+pub const LANES: usize = 8;
+
+/// [`LANES`] precision points: their sines, cosines and weights (1, or 0 for padding).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PrecisionLanes {
+    sin: [f64; LANES],
+    cos: [f64; LANES],
+    weight: [f64; LANES],
+}
+
+fn precision_lanes(precision: &[(f64, f64)]) -> Vec<PrecisionLanes> {
+    precision
+        .chunks(LANES)
+        .map(|chunk| {
+            let last = *chunk.last().expect("chunks are never empty");
+            let point = |l: usize| chunk.get(l).copied().unwrap_or(last);
+            PrecisionLanes {
+                sin: std::array::from_fn(|l| point(l).0),
+                cos: std::array::from_fn(|l| point(l).1),
+                weight: std::array::from_fn(|l| if l < chunk.len() { 1.0 } else { 0.0 }),
+            }
+        })
+        .collect()
+}
+
 /// `F` split into its parts (eq. 12).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Breakdown {
@@ -124,6 +153,8 @@ pub struct Objective {
     configuration: Configuration,
     /// `(sin delta_i,k, cos delta_i,k)`, computed once.
     precision: Vec<(f64, f64)>,
+    /// The same, [`LANES`] points at a time, the last chunk padded with zero weights.
+    lanes: Vec<PrecisionLanes>,
     precision_deg: Vec<f64>,
     kappa: f64,
     sqrt_kappa: f64,
@@ -141,14 +172,16 @@ impl Objective {
         configuration: Configuration,
     ) -> Objective {
         let precision_deg = precision_angles_deg(&vehicle, settings);
-        let precision = precision_deg
+        let precision: Vec<(f64, f64)> = precision_deg
             .iter()
             .map(|d| d.to_radians().sin_cos())
             .collect();
+        let lanes = precision_lanes(&precision);
         Objective {
             vehicle,
             configuration,
             precision,
+            lanes,
             precision_deg,
             kappa: settings.penalty,
             sqrt_kappa: settings.penalty.sqrt(),
@@ -196,46 +229,58 @@ impl Objective {
         self.breakdown(x).objective
     }
 
-    /// `F(x)` with its Ackermann and penalty parts.
+    /// `F(x)` with its Ackermann and penalty parts. The precision points are taken [`LANES`] at a
+    /// time (padded with zero-weight copies of the last point), and the sums are accumulated in
+    /// point order, so the value does not depend on how the compiler vectorizes.
     #[inline]
     pub fn breakdown(&self, x: &Design) -> Breakdown {
         let linkage = Linkage::new(&self.vehicle, x, self.configuration);
         let mut ackermann = 0.0;
         let mut penalty = 0.0;
-        for &(sin_inner, cos_inner) in &self.precision {
-            let pose = linkage.pose(sin_inner, cos_inner);
-            let f = self.ackermann_residual(&linkage, &pose, sin_inner, cos_inner);
-            ackermann += f * f;
-            for g in pose.constraints {
-                let violation = g.max(0.0);
-                penalty += violation * violation;
+        for chunk in &self.lanes {
+            let poses = linkage.poses(&chunk.sin, &chunk.cos);
+            let (sin_outer, cos_outer) = linkage.outer_sin_cos_lanes(&poses.c2x, &poses.c2y);
+            let mut f_sq = [0.0; LANES];
+            let mut violation_sq = [0.0; LANES];
+            for l in 0..LANES {
+                // eq. 2: sin(delta_i - delta_o) - (w/l) sin(delta_i) sin(delta_o).
+                let f = chunk.sin[l] * cos_outer[l]
+                    - chunk.cos[l] * sin_outer[l]
+                    - self.track_ratio * chunk.sin[l] * sin_outer[l];
+                f_sq[l] = chunk.weight[l] * f * f;
+                // eqs. 13-14.
+                let [v1, v2, v3] = [poses.g1[l], poses.g2[l], poses.g3[l]].map(|g| g.max(0.0));
+                violation_sq[l] = chunk.weight[l] * (v1 * v1 + v2 * v2 + v3 * v3);
             }
             if let Some(limit) = self.transmission_cos_limit {
-                for cos_mu in transmission_cosines(&linkage, &pose) {
-                    let violation = (cos_mu.abs() - limit).max(0.0);
-                    penalty += violation * violation;
+                // cos mu at D1 (tie rod C1D1 against bellcrank arm BD1) and at C2 (tie rod D2C2
+                // against steering arm A2C2), with the design lengths as the norms (equal to the
+                // actual ones wherever the triangles close).
+                let tie_crank = (linkage.tie_rod * linkage.crank_arm).max(f64::MIN_POSITIVE);
+                let tie_arm = (linkage.tie_rod * linkage.arm).max(f64::MIN_POSITIVE);
+                for l in 0..LANES {
+                    let at_d1 = ((poses.c1x[l] - poses.d1x[l]) * (linkage.pivot.x - poses.d1x[l])
+                        + (poses.c1y[l] - poses.d1y[l]) * (linkage.pivot.y - poses.d1y[l]))
+                        / tie_crank;
+                    let at_c2 = ((poses.d2x[l] - poses.c2x[l])
+                        * (linkage.right_kingpin.x - poses.c2x[l])
+                        + (poses.d2y[l] - poses.c2y[l]) * (linkage.right_kingpin.y - poses.c2y[l]))
+                        / tie_arm;
+                    let q1 = (at_d1.abs() - limit).max(0.0);
+                    let q2 = (at_c2.abs() - limit).max(0.0);
+                    violation_sq[l] += chunk.weight[l] * (q1 * q1 + q2 * q2);
                 }
+            }
+            for l in 0..LANES {
+                ackermann += f_sq[l];
+                penalty += violation_sq[l];
             }
         }
         Breakdown {
-            objective: ackermann + self.kappa * penalty,
-            ackermann,
-            penalty,
+            objective: finite_or_max(ackermann + self.kappa * penalty),
+            ackermann: finite_or_max(ackermann),
+            penalty: finite_or_max(penalty),
         }
-    }
-
-    /// `f` of eq. 2 from `(sin delta_o, cos delta_o)`:
-    /// `sin(delta_i - delta_o) - (w/l) sin delta_i sin delta_o`.
-    #[inline(always)]
-    fn ackermann_residual(
-        &self,
-        linkage: &Linkage,
-        pose: &Pose,
-        sin_inner: f64,
-        cos_inner: f64,
-    ) -> f64 {
-        let (sin_outer, cos_outer) = linkage.outer_sin_cos(pose);
-        sin_inner * cos_outer - cos_inner * sin_outer - self.track_ratio * sin_inner * sin_outer
     }
 
     /// The residual vector `r` with `|r|^2 = F` (layout in [`Linearization::residuals`]).
@@ -260,7 +305,7 @@ impl Objective {
         };
         let right_kingpin = TangentPoint::constant(linkage.right_kingpin);
         let [a, b, c, d] = [x[0], x[1], x[2], x[3]];
-        let (da, db, dc, dd) = (unit_row(0), unit_row(1), unit_row(2), unit_row(3));
+        let (da, db, dc) = (unit_row(0), unit_row(1), unit_row(2));
         let dbeta_rad = unit_row(BETA) * std::f64::consts::PI / 180.0;
 
         for (k, &(sin_inner, cos_inner)) in self.precision.iter().enumerate() {
@@ -276,10 +321,9 @@ impl Objective {
                 grad: direction * da - a * perp(direction) * dbeta_rad,
             };
             let sides = linkage.sides;
-            let (d1, g1, dg1) = triangulate_tangent(&c1, &pivot, (b, db), (c, dc), sides[0]);
-            let (d2, g2, dg2) = triangulate_tangent(&d1, &pivot, (d, dd), (c, dc), sides[1]);
-            let (c2, g3, dg3) =
-                triangulate_tangent(&d2, &right_kingpin, (b, db), (a, da), sides[2]);
+            let (d1, g1, dg1) = triangulate_tangent(&c1, &pivot, (b, 1), (c, 2), sides[0]);
+            let (d2, g2, dg2) = triangulate_tangent(&d1, &pivot, (d, 3), (c, 2), sides[1]);
+            let (c2, g3, dg3) = triangulate_tangent(&d2, &right_kingpin, (b, 1), (a, 0), sides[2]);
 
             // eq. 10 without atan2: (cos theta, sin theta) is the unit vector along C2 - A2 and
             // theta = delta_o + beta.
@@ -289,7 +333,7 @@ impl Objective {
                 let length = length_sq.sqrt();
                 let unit = arm / length;
                 let projector = SMatrix::<f64, 2, 2>::identity() - unit * unit.transpose();
-                (unit, projector * c2.grad / length)
+                (unit, projector * c2.grad * (1.0 / length))
             } else {
                 (Vector2::new(1.0, 0.0), SMatrix::<f64, 2, 6>::zeros())
             };
@@ -358,15 +402,16 @@ impl Objective {
     }
 }
 
-/// `cos mu` at `D1` and at `C2` (SPEC §3), with the design lengths `b c` and `b a` as the norms
-/// (equal to the actual ones wherever the triangles close).
+/// A value that overflowed (only designs with lengths beyond about 1e75 cm overflow a squared
+/// length times `kappa`) reads as the largest finite number, so that every comparison of solvers
+/// still works and nothing downstream meets a NaN.
 #[inline(always)]
-fn transmission_cosines(linkage: &Linkage, pose: &Pose) -> [f64; 2] {
-    let at_d1 = (pose.c1 - pose.d1).dot(&(linkage.pivot - pose.d1))
-        / (linkage.tie_rod * linkage.crank_arm).max(f64::MIN_POSITIVE);
-    let at_c2 = (pose.d2 - pose.c2).dot(&(linkage.right_kingpin - pose.c2))
-        / (linkage.tie_rod * linkage.arm).max(f64::MIN_POSITIVE);
-    [at_d1, at_c2]
+fn finite_or_max(value: f64) -> f64 {
+    if value.is_nan() {
+        f64::MAX
+    } else {
+        value.min(f64::MAX)
+    }
 }
 
 /// A gradient row with respect to the six design variables.
@@ -411,43 +456,60 @@ fn unit_column(index: usize, direction: Vector2<f64>) -> SMatrix<f64, 2, N_VARS>
 /// ```
 ///
 /// where `dS = 2 v^T dv`. At a triangle that does not close, `gamma = 0` and `d gamma = 0`.
+#[inline(always)]
 fn triangulate_tangent(
     p1: &TangentPoint,
     p2: &TangentPoint,
-    (r1, dr1): (f64, Gradient),
-    (r2, dr2): (f64, Gradient),
+    (r1, r1_index): (f64, usize),
+    (r2, r2_index): (f64, usize),
     side: f64,
 ) -> (TangentPoint, f64, Gradient) {
     let base = p2.value - p1.value;
-    let dbase = p2.grad - p1.grad;
-    let raw_sq = base.norm_squared();
-    let (base_sq, dbase_sq) = if raw_sq > MIN_BASE_SQ {
-        (raw_sq, 2.0 * base.transpose() * dbase)
-    } else {
-        (MIN_BASE_SQ, Gradient::zeros())
-    };
+    let (vx, vy) = (base.x, base.y);
+    let dvx: [f64; N_VARS] = std::array::from_fn(|j| p2.grad[(0, j)] - p1.grad[(0, j)]);
+    let dvy: [f64; N_VARS] = std::array::from_fn(|j| p2.grad[(1, j)] - p1.grad[(1, j)]);
+    let raw_sq = vx * vx + vy * vy;
+    let clamped = raw_sq <= MIN_BASE_SQ;
+    let base_sq = if clamped { MIN_BASE_SQ } else { raw_sq };
+    let dbase_sq: [f64; N_VARS] = std::array::from_fn(|j| {
+        if clamped {
+            0.0
+        } else {
+            2.0 * (vx * dvx[j] + vy * dvy[j])
+        }
+    });
     let inv = 1.0 / base_sq;
     let r1_sq = r1 * r1;
-    let spread = r1_sq - r2 * r2;
-    let alpha = 0.5 + 0.5 * spread * inv;
-    let dalpha = (r1 * dr1 - r2 * dr2) * inv - (0.5 * spread * inv * inv) * dbase_sq;
+    let half_spread = 0.5 * (r1_sq - r2 * r2);
+    let alpha = 0.5 + half_spread * inv;
+    // The radii are design variables, so their gradients are unit vectors.
+    let mut dalpha: [f64; N_VARS] =
+        std::array::from_fn(|j| -(half_spread * inv * inv) * dbase_sq[j]);
+    dalpha[r1_index] += r1 * inv;
+    dalpha[r2_index] -= r2 * inv;
     let height_sq = r1_sq * inv - alpha * alpha;
-    let dheight_sq = (2.0 * r1 * inv) * dr1 - (r1_sq * inv * inv) * dbase_sq - 2.0 * alpha * dalpha;
-    let (gamma, dgamma) = if height_sq > 0.0 {
+    let mut dheight_sq: [f64; N_VARS] =
+        std::array::from_fn(|j| -(r1_sq * inv * inv) * dbase_sq[j] - 2.0 * alpha * dalpha[j]);
+    dheight_sq[r1_index] += 2.0 * r1 * inv;
+    let (gamma, dgamma_scale) = if height_sq > 0.0 {
         let gamma = side * height_sq.sqrt();
-        (gamma, dheight_sq / (2.0 * gamma))
+        (gamma, 0.5 / gamma)
     } else {
-        (0.0, Gradient::zeros())
+        (0.0, 0.0)
     };
-    let rotated = perp(base);
-    let mut rotated_dbase = SMatrix::<f64, 2, N_VARS>::zeros();
-    rotated_dbase.set_row(0, &(-dbase.row(1)));
-    rotated_dbase.set_row(1, &dbase.row(0));
+    let mut grad = SMatrix::<f64, 2, N_VARS>::zeros();
+    let mut dconstraint = Gradient::zeros();
+    for j in 0..N_VARS {
+        let dgamma = dgamma_scale * dheight_sq[j];
+        grad[(0, j)] =
+            p1.grad[(0, j)] + vx * dalpha[j] + alpha * dvx[j] - vy * dgamma - gamma * dvy[j];
+        grad[(1, j)] =
+            p1.grad[(1, j)] + vy * dalpha[j] + alpha * dvy[j] + vx * dgamma + gamma * dvx[j];
+        dconstraint[j] = -(base_sq * dheight_sq[j] + height_sq * dbase_sq[j]);
+    }
     let point = TangentPoint {
-        value: p1.value + alpha * base + gamma * rotated,
-        grad: p1.grad + base * dalpha + alpha * dbase + rotated * dgamma + gamma * rotated_dbase,
+        value: p1.value + alpha * base + gamma * perp(base),
+        grad,
     };
-    let constraint = -height_sq * base_sq;
-    let dconstraint = -(base_sq * dheight_sq + height_sq * dbase_sq);
-    (point, constraint, dconstraint)
+    (point, -height_sq * base_sq, dconstraint)
 }

@@ -1,0 +1,109 @@
+//! Property tests over 1e5 random designs in and far out of the bounds: the objective and every
+//! metric are finite, and nothing panics.
+
+mod common;
+
+use common::{LOWER, UPPER};
+use proptest::prelude::*;
+use steerbench::model::{
+    Configuration, Design, Metrics, Objective, ObjectiveSettings, Pivot, Turns, Vehicle, metrics,
+};
+
+/// In the bounds, in bounds ten times as wide, or anywhere in +-1e6.
+fn design() -> impl Strategy<Value = Design> {
+    let in_box = |widen: f64| {
+        let ranges: Vec<_> = (0..6)
+            .map(|i| {
+                let width = UPPER[i] - LOWER[i];
+                (LOWER[i] - widen * width)..=(UPPER[i] + widen * width)
+            })
+            .collect();
+        ranges.prop_map(|v| <Design>::try_from(v.as_slice()).unwrap())
+    };
+    prop_oneof![
+        in_box(0.0),
+        in_box(10.0),
+        proptest::array::uniform6(-1e6..1e6f64),
+    ]
+}
+
+fn problem() -> impl Strategy<Value = (Objective, usize)> {
+    (0..8usize, any::<bool>(), any::<bool>(), any::<bool>()).prop_map(
+        |(c, fore_aft, both, floor)| {
+            let vehicle = Vehicle {
+                pivot: if fore_aft {
+                    Pivot::ForeAft
+                } else {
+                    Pivot::Offset
+                },
+                ..Vehicle::default()
+            };
+            let settings = ObjectiveSettings {
+                turns: if both { Turns::Both } else { Turns::Left },
+                min_transmission_deg: floor.then_some(35.0),
+                sweep_points: 41,
+                ..ObjectiveSettings::default()
+            };
+            (
+                Objective::new(vehicle, &settings, Configuration::all()[c]),
+                c,
+            )
+        },
+    )
+}
+
+fn all_finite(m: &Metrics) -> bool {
+    [
+        m.objective,
+        m.penalty,
+        m.ackermann,
+        m.max_err_deg,
+        m.rms_err_deg,
+        m.worst_inner_deg,
+        m.max_err_right_deg,
+        m.rms_err_right_deg,
+        m.worst_right_inner_deg,
+        m.right_reach_deg,
+        m.min_transmission_deg,
+        m.min_transmission_right_deg,
+        m.straight_outer_deg,
+    ]
+    .iter()
+    .all(|v| v.is_finite())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100_000))]
+
+    #[test]
+    fn objective_and_metrics_are_finite_for_any_design((objective, _) in problem(), x in design()) {
+        let value = objective.value(&x);
+        prop_assert!(value.is_finite() && value >= 0.0, "F = {value} at {x:?}");
+        let m = metrics::evaluate(&objective, &x, 41);
+        prop_assert!(all_finite(&m), "{m:?} at {x:?}");
+        prop_assert!(m.min_transmission_deg >= 0.0 && m.min_transmission_deg <= 90.0);
+        prop_assert!(m.max_err_deg <= 360.0);
+    }
+}
+
+#[test]
+fn absurd_magnitudes_stay_finite() {
+    let objective = Objective::new(
+        Vehicle::default(),
+        &ObjectiveSettings::default(),
+        Configuration::PAPER,
+    );
+    for x in [
+        [1e300, 1e300, 1e300, 1e300, 1e300, 1e300],
+        [1e-300, 1e-300, 1e-300, 1e-300, 0.0, 0.0],
+        [0.0; 6],
+        [8.0, 46.0, 12.0, 12.0, 13.0, 1e300],
+        [f64::MAX, -f64::MAX, 1.0, 1.0, 1.0, 1.0],
+    ] {
+        assert!(objective.value(&x).is_finite(), "{x:?}");
+        let lin = objective.linearize(&x);
+        assert_eq!(lin.residuals.len(), objective.residual_count());
+        let m = metrics::evaluate(&objective, &x, 41);
+        assert!(all_finite(&m), "{m:?} at {x:?}");
+    }
+}
