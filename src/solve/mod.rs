@@ -1,0 +1,331 @@
+//! Solvers: the same objective minimized four ways on equal evaluation budgets (SPEC §4).
+//!
+//! Solvers know nothing of files, manifests or printing. Each sees a [`Problem`] (the objective
+//! over the free design variables, in a box) only through an [`Evaluator`], which counts every
+//! evaluation the same way for every solver (one per objective value, `n_free` per exact
+//! Jacobian, SPEC §4), keeps the best point seen and its anytime trace, and tells the solver when
+//! its budget is spent. A solver checks [`Evaluator::exhausted`] between its own iterations; it may
+//! overshoot by at most one of its iterations, and what it used is always reported exactly.
+
+pub mod chain;
+pub mod ga;
+pub mod nelder_mead;
+pub mod pso;
+pub mod sqp;
+
+use std::collections::BTreeMap;
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::model::design::N_VARS;
+use crate::model::{Design, Linearization, Objective};
+
+/// The objective over the free design variables, within bounds.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    objective: Objective,
+    /// Lower bounds of the free variables.
+    lower: Vec<f64>,
+    /// Upper bounds of the free variables.
+    upper: Vec<f64>,
+    /// Indices (in eq. 16) of the free variables.
+    free: Vec<usize>,
+    /// The full design with fixed values in place (free entries are overwritten).
+    template: Design,
+}
+
+impl Problem {
+    /// The problem of minimizing `objective` over the box `[lower, upper]` with the variables in
+    /// `fixed` (index in eq. 16 -> value) held at their values.
+    pub fn new(
+        objective: Objective,
+        lower: &Design,
+        upper: &Design,
+        fixed: &BTreeMap<usize, f64>,
+    ) -> Problem {
+        let free: Vec<usize> = (0..N_VARS).filter(|i| !fixed.contains_key(i)).collect();
+        let mut template = [0.0; N_VARS];
+        for (&i, &v) in fixed {
+            template[i] = v;
+        }
+        Problem {
+            objective,
+            lower: free.iter().map(|&i| lower[i]).collect(),
+            upper: free.iter().map(|&i| upper[i]).collect(),
+            free,
+            template,
+        }
+    }
+
+    /// The objective.
+    pub fn objective(&self) -> &Objective {
+        &self.objective
+    }
+
+    /// Number of free variables.
+    pub fn dimension(&self) -> usize {
+        self.free.len()
+    }
+
+    /// Lower bounds of the free variables.
+    pub fn lower(&self) -> &[f64] {
+        &self.lower
+    }
+
+    /// Upper bounds of the free variables.
+    pub fn upper(&self) -> &[f64] {
+        &self.upper
+    }
+
+    /// Indices (in eq. 16) of the free variables.
+    pub fn free_indices(&self) -> &[usize] {
+        &self.free
+    }
+
+    /// The full design of a point in the free variables.
+    pub fn design(&self, z: &[f64]) -> Design {
+        debug_assert_eq!(z.len(), self.free.len());
+        let mut x = self.template;
+        for (&i, &v) in self.free.iter().zip(z) {
+            x[i] = v;
+        }
+        x
+    }
+
+    /// The free variables of a full design.
+    pub fn free_part(&self, x: &Design) -> Vec<f64> {
+        self.free.iter().map(|&i| x[i]).collect()
+    }
+
+    /// A point uniform in the bounds.
+    pub fn random_point(&self, rng: &mut ChaCha8Rng) -> Vec<f64> {
+        self.lower
+            .iter()
+            .zip(&self.upper)
+            .map(|(&lo, &hi)| rng.random_range(lo..=hi))
+            .collect()
+    }
+
+    /// The point clamped into the bounds.
+    pub fn clamp(&self, z: &[f64]) -> Vec<f64> {
+        z.iter()
+            .zip(self.lower.iter().zip(&self.upper))
+            .map(|(&v, (&lo, &hi))| v.clamp(lo, hi))
+            .collect()
+    }
+
+    /// True when every coordinate lies in its bounds.
+    pub fn contains(&self, z: &[f64]) -> bool {
+        z.iter()
+            .zip(self.lower.iter().zip(&self.upper))
+            .all(|(&v, (&lo, &hi))| v >= lo && v <= hi)
+    }
+}
+
+/// One improvement of the best-so-far objective.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TracePoint {
+    /// Evaluations used when the improvement was found (counting the evaluation that found it).
+    pub evaluations: u64,
+    /// The new best objective.
+    pub objective: f64,
+    /// The new best design.
+    pub design: Design,
+}
+
+/// The residuals and constraints of the objective and their Jacobians in the free variables only.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreeLinearization {
+    /// `F` at the point (`|residuals|^2`).
+    pub objective: f64,
+    /// The full linearization; its Jacobians keep only the free columns.
+    pub linearization: Linearization,
+}
+
+/// The one way solvers evaluate the objective: counts evaluations, keeps the best point and the
+/// anytime trace, and knows the budget.
+#[derive(Debug, Clone)]
+pub struct Evaluator<'a> {
+    problem: &'a Problem,
+    /// Evaluations after which [`Evaluator::exhausted`] is true (a chain lowers it per stage).
+    limit: u64,
+    used: u64,
+    best: Option<(f64, Vec<f64>)>,
+    trace: Vec<TracePoint>,
+}
+
+impl<'a> Evaluator<'a> {
+    /// An evaluator with `budget` evaluations.
+    pub fn new(problem: &'a Problem, budget: u64) -> Evaluator<'a> {
+        Evaluator {
+            problem,
+            limit: budget,
+            used: 0,
+            best: None,
+            trace: Vec::new(),
+        }
+    }
+
+    /// The problem.
+    pub fn problem(&self) -> &'a Problem {
+        self.problem
+    }
+
+    /// `F` at a point of the free variables (which must lie in the bounds); counts one evaluation.
+    pub fn value(&mut self, z: &[f64]) -> f64 {
+        debug_assert!(self.problem.contains(z), "{z:?} is out of bounds");
+        let x = self.problem.design(z);
+        let value = self.problem.objective.value(&x);
+        self.used += 1;
+        self.record(value, z, &x);
+        value
+    }
+
+    /// Residuals, constraints and their Jacobians in the free variables; counts `n_free`
+    /// evaluations (what a forward-difference Jacobian would cost, SPEC §4) and records the value.
+    pub fn linearize(&mut self, z: &[f64]) -> FreeLinearization {
+        debug_assert!(self.problem.contains(z), "{z:?} is out of bounds");
+        let x = self.problem.design(z);
+        let mut lin = self.problem.objective.linearize(&x);
+        let value = lin.residuals.norm_squared();
+        self.used += self.problem.dimension() as u64;
+        self.record(value, z, &x);
+        if self.problem.dimension() < N_VARS {
+            lin.jacobian = lin.jacobian.select_columns(&self.problem.free);
+            lin.constraint_jacobian = lin.constraint_jacobian.select_columns(&self.problem.free);
+        }
+        FreeLinearization {
+            objective: value,
+            linearization: lin,
+        }
+    }
+
+    fn record(&mut self, value: f64, z: &[f64], x: &Design) {
+        if self.best.as_ref().is_none_or(|(best, _)| value < *best) {
+            self.best = Some((value, z.to_vec()));
+            self.trace.push(TracePoint {
+                evaluations: self.used,
+                objective: value,
+                design: *x,
+            });
+        }
+    }
+
+    /// Evaluations used so far.
+    pub fn used(&self) -> u64 {
+        self.used
+    }
+
+    /// Evaluations left before the current limit (0 when spent).
+    pub fn remaining(&self) -> u64 {
+        self.limit.saturating_sub(self.used)
+    }
+
+    /// True when the current limit is spent: the solver must stop after its current iteration.
+    pub fn exhausted(&self) -> bool {
+        self.used >= self.limit
+    }
+
+    /// The current limit.
+    pub fn limit(&self) -> u64 {
+        self.limit
+    }
+
+    /// Sets the limit (for a chain's stages); never below what is used.
+    pub fn set_limit(&mut self, limit: u64) {
+        self.limit = limit;
+    }
+
+    /// The best objective and point (free variables) seen so far.
+    pub fn best(&self) -> Option<(f64, &[f64])> {
+        self.best.as_ref().map(|(v, z)| (*v, z.as_slice()))
+    }
+
+    /// The anytime trace: one point per improvement, in order.
+    pub fn trace(&self) -> &[TracePoint] {
+        &self.trace
+    }
+}
+
+/// Why a solver stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum StopReason {
+    /// The evaluation budget is spent.
+    Budget,
+    /// The solver converged and had nothing left to restart with.
+    Converged,
+}
+
+impl StopReason {
+    /// The CSV spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StopReason::Budget => "budget",
+            StopReason::Converged => "converged",
+        }
+    }
+}
+
+/// What a solver hands back besides what the [`Evaluator`] recorded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverOutput {
+    /// Why it stopped.
+    pub stop: StopReason,
+    /// Its best distinct points (free variables), best first, for a following chain stage to
+    /// start from; at least the best point when any was evaluated.
+    pub candidates: Vec<Vec<f64>>,
+}
+
+/// A solver: one entry point. `starts` are points (free variables, in bounds) to start from, best
+/// first; a solver that takes one start uses the first and draws further starts from `rng`; an
+/// empty slice means start from random points. A solver draws every random number from `rng`.
+pub trait Solver {
+    /// Minimizes through `evaluator` until its budget is spent (or the solver has converged with
+    /// nothing left to try).
+    fn solve(
+        &self,
+        evaluator: &mut Evaluator<'_>,
+        rng: &mut ChaCha8Rng,
+        starts: &[Vec<f64>],
+    ) -> SolverOutput;
+}
+
+/// The result of one run of a solver (or chain) on a problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The best design found (full, eq. 16).
+    pub design: Design,
+    /// Its objective.
+    pub objective: f64,
+    /// Evaluations used, exactly.
+    pub evaluations: u64,
+    /// Why it stopped.
+    pub stop: StopReason,
+    /// The anytime trace.
+    pub trace: Vec<TracePoint>,
+}
+
+/// Runs `solver` on `problem` with `budget` evaluations and the generator `rng`.
+pub fn run(solver: &dyn Solver, problem: &Problem, budget: u64, rng: &mut ChaCha8Rng) -> Outcome {
+    let mut evaluator = Evaluator::new(problem, budget);
+    let output = solver.solve(&mut evaluator, rng, &[]);
+    if evaluator.best().is_none() {
+        // A solver that evaluated nothing still reports a design: the centre of the box.
+        let centre: Vec<f64> = problem
+            .lower()
+            .iter()
+            .zip(problem.upper())
+            .map(|(lo, hi)| 0.5 * (lo + hi))
+            .collect();
+        evaluator.value(&centre);
+    }
+    let (objective, z) = evaluator.best().expect("evaluated at least once");
+    Outcome {
+        design: problem.design(z),
+        objective,
+        evaluations: evaluator.used(),
+        stop: output.stop,
+        trace: evaluator.trace().to_vec(),
+    }
+}
