@@ -1,0 +1,154 @@
+//! The `steerbench` binary as users and scripts drive it (SPEC §6), through one helper.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// Runs the binary with `args` in `dir`.
+fn steerbench(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_steerbench"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stdout(output: &Output) -> String {
+    String::from_utf8(output.stdout.clone()).unwrap()
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8(output.stderr.clone()).unwrap()
+}
+
+/// The header and the one row of `evaluate`, as (column, value) pairs.
+fn evaluate_row(output: &Output) -> Vec<(String, String)> {
+    assert!(output.status.success(), "{}", stderr(output));
+    let text = stdout(output);
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let row: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    assert!(lines.next().is_none(), "exactly one row");
+    assert_eq!(header.len(), row.len());
+    header.into_iter().zip(row).collect()
+}
+
+fn field<'a>(row: &'a [(String, String)], name: &str) -> &'a str {
+    &row.iter()
+        .find(|(k, _)| k == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+        .1
+}
+
+const PUBLIC: &str = "8,46.2289,11.99238,12.65971,13,296.04301";
+
+#[test]
+fn evaluate_prints_the_contract_columns_for_the_public_design() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = steerbench(
+        dir.path(),
+        &["evaluate", "--design", PUBLIC, "--config", "-1,-1,-1"],
+    );
+    let row = evaluate_row(&output);
+    let columns: Vec<&str> = row.iter().map(|(k, _)| k.as_str()).collect();
+    assert_eq!(
+        &columns[..9],
+        [
+            "objective",
+            "penalty",
+            "max_err_deg",
+            "rms_err_deg",
+            "worst_inner_deg",
+            "max_err_right_deg",
+            "min_transmission_deg",
+            "assembles",
+            "status"
+        ]
+    );
+    let objective: f64 = field(&row, "objective").parse().unwrap();
+    assert!((objective - 3.5879e-05).abs() < 1e-9);
+    let max_err: f64 = field(&row, "max_err_deg").parse().unwrap();
+    assert!((max_err - 0.1292).abs() < 1e-3);
+    assert_eq!(field(&row, "worst_inner_deg").parse::<f64>().unwrap(), 40.0);
+    assert_eq!(field(&row, "assembles"), "true");
+    assert_eq!(field(&row, "status"), "ok");
+    // The equals-sign spellings parse the same, negative numbers included.
+    let again = steerbench(
+        dir.path(),
+        &[
+            "evaluate",
+            &format!("--design={PUBLIC}"),
+            "--config=-1,-1,-1",
+        ],
+    );
+    assert_eq!(stdout(&again), stdout(&output));
+    let negative = steerbench(
+        dir.path(),
+        &[
+            "evaluate",
+            "--design=8,46,12,12.6,-13,296",
+            "--config",
+            "-1,+1,-1",
+        ],
+    );
+    assert!(negative.status.success(), "{}", stderr(&negative));
+}
+
+#[test]
+fn evaluate_rejects_bad_designs_with_one_line_and_status_2() {
+    let dir = tempfile::tempdir().unwrap();
+    for (design, config, needle) in [
+        ("8,46,12,12,13", "-1,-1,-1", "six numbers"),
+        ("8,46,12,12,13,296,1", "-1,-1,-1", "six numbers"),
+        ("8,46,twelve,12,13,296", "-1,-1,-1", "c = \"twelve\""),
+        ("8,46,12,NaN,13,296", "-1,-1,-1", "d = NaN"),
+        ("8,46,12,12,inf,296", "-1,-1,-1", "e = inf"),
+        (PUBLIC, "-1,0,-1", "\"0\""),
+        (PUBLIC, "-1,-1", "three entries"),
+        (PUBLIC, "-1,2,-1", "\"2\""),
+    ] {
+        let output = steerbench(
+            dir.path(),
+            &["evaluate", "--design", design, "--config", config],
+        );
+        assert_eq!(output.status.code(), Some(2), "{design} {config}");
+        let message = stderr(&output);
+        assert_eq!(message.lines().count(), 1, "{message}");
+        assert!(message.starts_with("steerbench: "), "{message}");
+        assert!(message.contains(needle), "{message} lacks {needle}");
+        assert!(stdout(&output).is_empty());
+    }
+}
+
+#[test]
+fn evaluate_takes_vehicle_and_objective_from_a_manifest() {
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = dir.path().join("m.toml");
+    std::fs::write(
+        &manifest,
+        "name = \"m\"\n[objective]\nprecision_points = 11\n[[solver]]\nkind = \"ga\"\n",
+    )
+    .unwrap();
+    let output = steerbench(
+        dir.path(),
+        &["evaluate", "--design", PUBLIC, "--manifest", "m.toml"],
+    );
+    let objective: f64 = field(&evaluate_row(&output), "objective").parse().unwrap();
+    // Eleven of the 21 default precision points, so a smaller sum.
+    assert!(objective > 0.0 && objective < 3.5e-05, "{objective}");
+
+    std::fs::write(
+        &manifest,
+        "name = \"m\"\n[vehicle]\ntrack = -76\n[[solver]]\nkind = \"ga\"\n",
+    )
+    .unwrap();
+    let output = steerbench(
+        dir.path(),
+        &["evaluate", "--design", PUBLIC, "--manifest", "m.toml"],
+    );
+    assert_eq!(output.status.code(), Some(2));
+    let message = stderr(&output);
+    assert!(
+        message.contains("m.toml:3:9") && message.contains("vehicle.track"),
+        "{message}"
+    );
+}
