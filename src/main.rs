@@ -1,14 +1,16 @@
 //! The `steerbench` binary: parse the command line, call the library, map errors to exit codes
 //! (0 success, 1 failure while running, 2 bad input).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
 use steerbench::experiment::manifest;
+use steerbench::experiment::plan::Shard;
+use steerbench::experiment::runner::{self, RunError, RunOptions};
 use steerbench::model::design::parse_design;
-use steerbench::model::{Configuration, Objective, ObjectiveSettings, Vehicle, metrics};
+use steerbench::model::{Configuration, Objective, ObjectiveSettings, Status, Vehicle, metrics};
 
 #[derive(Parser)]
 #[command(
@@ -34,6 +36,38 @@ enum Command {
         /// Take the vehicle and objective settings from this manifest.
         #[arg(long)]
         manifest: Option<PathBuf>,
+    },
+    /// Run a manifest's experiment into a results folder (default results/<name>/).
+    Run {
+        /// The manifest (TOML, SPEC §5).
+        manifest: PathBuf,
+        /// The results folder.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: one per core); results do not depend on it.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Run only the K-th of N disjoint parts of the plan, e.g. 2/4.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Continue an interrupted results folder of the same manifest.
+        #[arg(long, conflicts_with = "force")]
+        resume: bool,
+        /// Replace the results in an existing folder.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Combine the shard folders of one manifest into what an unsharded run writes.
+    Merge {
+        /// The merged results folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace the results in an existing folder.
+        #[arg(long)]
+        force: bool,
+        /// The shard folders.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
     },
 }
 
@@ -61,9 +95,17 @@ fn main() -> ExitCode {
             config,
             manifest,
         }) => evaluate(&design, &config, manifest),
-        None => Err(Failure::input(
-            "no command yet: try `steerbench evaluate --help`",
-        )),
+        Some(Command::Run {
+            manifest,
+            out,
+            threads,
+            shard,
+            resume,
+            force,
+        }) => run(&manifest, out, threads, shard.as_deref(), resume, force),
+        Some(Command::Merge { out, force, shards }) => merge(&out, &shards, force),
+        // The main job: the paper's experiment, continued where an earlier invocation stopped.
+        None => run(Path::new(PAPER_MANIFEST), None, 0, None, true, false),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
@@ -72,6 +114,93 @@ fn main() -> ExitCode {
             ExitCode::from(failure.status)
         }
     }
+}
+
+/// The manifest `cargo run --release` runs.
+const PAPER_MANIFEST: &str = "experiments/paper.toml";
+
+impl From<RunError> for Failure {
+    fn from(e: RunError) -> Failure {
+        match e {
+            RunError::Input(message) => Failure::input(message),
+            RunError::Io(message) => Failure { status: 1, message },
+        }
+    }
+}
+
+fn run(
+    manifest_path: &Path,
+    out: Option<PathBuf>,
+    threads: usize,
+    shard: Option<&str>,
+    resume: bool,
+    force: bool,
+) -> Result<(), Failure> {
+    let shard: Shard = match shard {
+        None => Shard::WHOLE,
+        Some(s) => s
+            .parse()
+            .map_err(|e| Failure::input(format!("--shard: {e}")))?,
+    };
+    let manifest = manifest::load(manifest_path).map_err(|e| Failure::input(e.to_string()))?;
+    let out = out.unwrap_or_else(|| {
+        let base = PathBuf::from("results").join(&manifest.name);
+        if shard == Shard::WHOLE {
+            base
+        } else {
+            base.join(format!("shard-{}-of-{}", shard.index, shard.count))
+        }
+    });
+    let options = RunOptions {
+        manifest_path: manifest_path.display().to_string(),
+        out,
+        threads,
+        shard,
+        resume: resume && !force,
+        force,
+        progress: true,
+    };
+    let summary = runner::execute(&manifest, &options)?;
+    print_summary(&manifest, &summary);
+    Ok(())
+}
+
+/// Where the results are and the best max error per solver.
+fn print_summary(manifest: &manifest::Manifest, summary: &runner::Summary) {
+    let seconds = summary.wall.as_secs_f64();
+    println!(
+        "results: {} ({} runs, {} executed now in {:.1} s, {:.3e} evaluations/s)",
+        summary.out.display(),
+        summary.records.len(),
+        summary.executed,
+        seconds,
+        summary.evaluations as f64 / seconds.max(1e-9)
+    );
+    println!("best max structural error per solver (status ok, over all configurations):");
+    for spec in &manifest.solvers {
+        let best = summary
+            .records
+            .iter()
+            .filter(|r| r.solver == spec.name && r.status == Status::Ok)
+            .min_by(|a, b| a.max_err_deg.total_cmp(&b.max_err_deg));
+        match best {
+            Some(r) => println!(
+                "  {:<16} {:>9.4} deg  ({},{},{}) replicate {}",
+                spec.name, r.max_err_deg, r.t1, r.t2, r.t3, r.replicate
+            ),
+            None => println!("  {:<16}   no run with status ok", spec.name),
+        }
+    }
+}
+
+fn merge(out: &Path, shards: &[PathBuf], force: bool) -> Result<(), Failure> {
+    let runs = steerbench::experiment::merge::merge(out, shards, force)?;
+    println!(
+        "merged {runs} runs from {} shards into {}",
+        shards.len(),
+        out.display()
+    );
+    Ok(())
 }
 
 fn evaluate(design: &str, config: &str, manifest: Option<PathBuf>) -> Result<(), Failure> {

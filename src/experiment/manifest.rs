@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use toml::Spanned;
 
+use super::solvers::{self, SolverSpec};
 use crate::model::design::{N_VARS, VARIABLE_NAMES, variable_index};
 use crate::model::{Configuration, ObjectiveSettings, Pivot, Turns, Vehicle};
 
@@ -118,8 +119,10 @@ pub struct Manifest {
     pub fixed: BTreeMap<usize, f64>,
     /// Bounds of the design variables (default: the paper's).
     pub bounds: Bounds,
-    /// The solvers, in manifest order.
-    pub solvers: Vec<SolverEntry>,
+    /// The `[[solver]]` tables, in manifest order.
+    pub solver_tables: Vec<SolverEntry>,
+    /// The solvers with their settings, in manifest order.
+    pub solvers: Vec<SolverSpec>,
     /// The manifest text as read, kept for provenance.
     pub source: String,
 }
@@ -202,6 +205,10 @@ pub(crate) struct Context<'a> {
 }
 
 impl<'a> Context<'a> {
+    pub(crate) fn new(path: &'a Path, source: &'a str) -> Self {
+        Context { path, source }
+    }
+
     /// 1-based line and column of a byte offset.
     fn line_column(&self, offset: usize) -> (usize, usize) {
         let before = &self.source[..offset.min(self.source.len())];
@@ -286,7 +293,8 @@ impl<'a> Context<'a> {
         let vehicle = self.vehicle(raw.vehicle)?;
         let bounds = self.bounds(raw.bounds)?;
         let (objective, fixed) = self.objective(raw.objective, &bounds)?;
-        let solvers = self.solvers(raw.solver.unwrap_or_default())?;
+        let solver_tables = self.solvers(raw.solver.unwrap_or_default())?;
+        let solvers = solvers::specs(self.path, self.source, &solver_tables)?;
         Ok(Manifest {
             name,
             description: raw.description.unwrap_or_default(),
@@ -298,6 +306,7 @@ impl<'a> Context<'a> {
             objective,
             fixed,
             bounds,
+            solver_tables,
             solvers,
             source: self.source.to_string(),
         })

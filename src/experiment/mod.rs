@@ -1,3 +1,9 @@
 //! Experiments: manifests in, a plan of runs, runs executed and written as CSV.
 
 pub mod manifest;
+pub mod merge;
+pub mod plan;
+pub mod provenance;
+pub mod records;
+pub mod runner;
+pub mod solvers;

@@ -410,3 +410,18 @@ impl RightTurn {
         (lo * fhi - hi * flo) / (fhi - flo)
     }
 }
+
+/// `max |eps|` over the left-turn sweep alone (degrees): [`Metrics::max_err_deg`] without the
+/// right-turn search, for the many trace rows of a run.
+pub fn max_error_deg(objective: &Objective, x: &Design, points: usize) -> f64 {
+    let linkage = Linkage::new(objective.vehicle(), x, objective.configuration());
+    let points = points.max(2);
+    let max_inner = objective.vehicle().max_inner_deg;
+    (0..points)
+        .map(|j| {
+            let inner_deg = max_inner * j as f64 / (points - 1) as f64;
+            let (_, outer_deg) = pose_at(&linkage, inner_deg);
+            finite_angle(wrap_deg(ackermann_deg(objective, inner_deg) - outer_deg)).abs()
+        })
+        .fold(0.0, f64::max)
+}

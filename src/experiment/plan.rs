@@ -1,0 +1,110 @@
+//! The plan of an experiment: solvers x configurations x replicates, each run with a stable index
+//! and a seed that depends only on the master seed, the configuration and the replicate.
+
+use std::fmt;
+use std::str::FromStr;
+
+use super::manifest::Manifest;
+use crate::model::Configuration;
+
+/// One run of the plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Run {
+    /// Position in the plan (configuration-major, then replicate, then solver in manifest order).
+    pub index: usize,
+    /// Index of the solver in the manifest.
+    pub solver: usize,
+    /// The assembly configuration.
+    pub configuration: Configuration,
+    /// Replicate number, from 0.
+    pub replicate: u64,
+    /// The run's seed ([`run_seed`]).
+    pub seed: u64,
+}
+
+/// Every run of a manifest, in plan order.
+pub fn plan(manifest: &Manifest) -> Vec<Run> {
+    let mut runs = Vec::new();
+    for configuration in manifest.configurations.to_vec() {
+        for replicate in 0..manifest.replicates {
+            let seed = run_seed(manifest.seed, configuration, replicate);
+            for solver in 0..manifest.solvers.len() {
+                runs.push(Run {
+                    index: runs.len(),
+                    solver,
+                    configuration,
+                    replicate,
+                    seed,
+                });
+            }
+        }
+    }
+    runs
+}
+
+/// SplitMix64's finalizer (Steele, Lea & Flood 2014): a fixed, documented bijection of `u64`.
+pub fn splitmix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The seed of every run of one (configuration, replicate):
+/// `splitmix64(splitmix64(splitmix64(master) ^ code) ^ replicate)`, where `code` numbers the
+/// configuration `4 [t1 > 0] + 2 [t2 > 0] + [t3 > 0]`. All solvers of a replicate share it (a
+/// paired design); it does not depend on the manifest's order of solvers or configurations, on
+/// threads or on shards.
+pub fn run_seed(master: u64, configuration: Configuration, replicate: u64) -> u64 {
+    let [t1, t2, t3] = configuration.signs();
+    let code = 4 * u64::from(t1 > 0) + 2 * u64::from(t2 > 0) + u64::from(t3 > 0);
+    splitmix64(splitmix64(splitmix64(master) ^ code) ^ replicate)
+}
+
+/// The `K`-th of `N` disjoint parts of a plan (1 <= K <= N): runs whose index is `K - 1` modulo
+/// `N`, so every part mixes solvers and configurations and the parts together are the plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// `K`, from 1.
+    pub index: usize,
+    /// `N`.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole plan.
+    pub const WHOLE: Shard = Shard { index: 1, count: 1 };
+
+    /// True when the run belongs to this part.
+    pub fn contains(&self, run: &Run) -> bool {
+        run.index % self.count == self.index - 1
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+impl FromStr for Shard {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let (k, n) = s
+            .split_once('/')
+            .ok_or_else(|| format!("{s:?} is not K/N"))?;
+        let index: usize = k
+            .trim()
+            .parse()
+            .map_err(|_| format!("K = {k:?} is not a whole number"))?;
+        let count: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| format!("N = {n:?} is not a whole number"))?;
+        if count == 0 || index == 0 || index > count {
+            return Err(format!("{s} needs 1 <= K <= N"));
+        }
+        Ok(Shard { index, count })
+    }
+}

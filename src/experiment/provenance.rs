@@ -1,0 +1,125 @@
+//! Provenance of a results folder: the manifest as run and its hash, the crate version and git
+//! commit, rustc, threads, shard, start and end time.
+
+use std::path::Path;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+/// `provenance.toml` of a results folder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Provenance {
+    /// The manifest file as given on the command line.
+    pub manifest: String,
+    /// SHA-256 of the manifest text (which is copied beside as `manifest.toml`).
+    pub manifest_sha256: String,
+    /// The manifest's name.
+    pub name: String,
+    /// `K/N` of the shard this folder holds, `1/1` for a whole run.
+    pub shard: String,
+    /// steerbench's version.
+    pub crate_version: String,
+    /// `git describe --always --dirty` of the source the binary was built from.
+    pub git_commit: String,
+    /// `rustc --version` of the compiler that built it.
+    pub rustc: String,
+    /// Worker threads.
+    pub threads: usize,
+    /// Runs in this folder's part of the plan.
+    pub runs: usize,
+    /// When the first invocation on this folder started (UTC, RFC 3339).
+    pub started: String,
+    /// When the last invocation finished, empty while running (UTC, RFC 3339).
+    pub finished: String,
+    /// Invocations that wrote to this folder (1 plus the resumes).
+    pub invocations: u32,
+    /// For a merged folder: the shard folders it was merged from.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub merged_from: Vec<String>,
+}
+
+/// Hex SHA-256 of a text.
+pub fn sha256_hex(text: &str) -> String {
+    Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// The version strings recorded at build time: (crate version, git commit, rustc version).
+pub fn build_info() -> (&'static str, &'static str, &'static str) {
+    (
+        env!("CARGO_PKG_VERSION"),
+        env!("STEERBENCH_GIT_COMMIT"),
+        env!("STEERBENCH_RUSTC_VERSION"),
+    )
+}
+
+/// Now, as RFC 3339 UTC with seconds (`2026-12-13T21:39:32Z`).
+pub fn now_utc() -> String {
+    let seconds = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    rfc3339(seconds)
+}
+
+/// Seconds since the Unix epoch as RFC 3339 UTC (Hinnant's civil-from-days algorithm).
+pub fn rfc3339(seconds: u64) -> String {
+    let days = (seconds / 86_400) as i64;
+    let secs = seconds % 86_400;
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1_460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    format!(
+        "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}Z",
+        secs / 3600,
+        (secs / 60) % 60,
+        secs % 60
+    )
+}
+
+impl Provenance {
+    /// Reads `provenance.toml` from a results folder.
+    pub fn read(dir: &Path) -> Result<Provenance, String> {
+        let path = dir.join("provenance.toml");
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        toml::from_str(&text).map_err(|e| format!("{}: {}", path.display(), e.message()))
+    }
+
+    /// Writes `provenance.toml` atomically.
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        let text = toml::to_string(self).map_err(std::io::Error::other)?;
+        let tmp = dir.join("provenance.toml.tmp");
+        std::fs::write(&tmp, text)?;
+        std::fs::rename(tmp, dir.join("provenance.toml"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rfc3339_of_known_instants() {
+        assert_eq!(rfc3339(0), "1970-01-01T00:00:00Z");
+        assert_eq!(rfc3339(951_782_400), "2000-02-29T00:00:00Z");
+        assert_eq!(rfc3339(1_797_198_000), "2026-12-13T21:40:00Z");
+    }
+
+    #[test]
+    fn sha256_of_a_known_text() {
+        assert_eq!(
+            sha256_hex("abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+    }
+}

@@ -1,0 +1,420 @@
+//! The runner: executes a manifest's plan (or one shard of it) in parallel and writes the results
+//! folder (SPEC §6).
+//!
+//! Contract of the folder, which `--resume` and `merge` rely on:
+//! - `manifest.toml` is the manifest as run; `provenance.toml` records its SHA-256 and how it ran.
+//! - While running, each finished run is written at once to `.runs/NNNNNN.trace.csv` and then
+//!   `.runs/NNNNNN.run.csv`, each atomically (temporary file, sync, rename): a run whose
+//!   `.run.csv` exists is complete; anything else is redone on resume.
+//! - At the end `runs.csv` and `trace.csv` are written atomically in plan order and `.runs/` is
+//!   removed. Their contents depend only on the manifest (not on threads, shards or resumes); only
+//!   `wall_ms` and `provenance.toml` record the circumstances.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use super::manifest::Manifest;
+use super::plan::{Run, Shard, plan};
+use super::provenance::{Provenance, build_info, now_utc, sha256_hex};
+use super::records::{self, RunRecord, TraceRecord};
+use crate::model::{Objective, Status, metrics};
+use crate::solve::{self, Outcome, Problem, TracePoint};
+
+/// Trace rows per decade of evaluations (COCO-style log thinning).
+pub const TRACE_ROWS_PER_DECADE: f64 = 8.0;
+
+/// How to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// The manifest file as given (recorded in provenance).
+    pub manifest_path: String,
+    /// The results folder.
+    pub out: PathBuf,
+    /// Worker threads (0: one per core).
+    pub threads: usize,
+    /// The part of the plan to run.
+    pub shard: Shard,
+    /// Continue an interrupted folder.
+    pub resume: bool,
+    /// Replace the steerbench files of an existing folder.
+    pub force: bool,
+    /// Show a progress bar on stderr (drawn only when stderr is a terminal).
+    pub progress: bool,
+}
+
+/// Why a run of the runner failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunError {
+    /// The input is wrong (exit status 2): nothing was written.
+    Input(String),
+    /// Reading or writing failed (exit status 1).
+    Io(String),
+}
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RunError::Input(m) | RunError::Io(m) => f.write_str(m),
+        }
+    }
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
+    move |e| RunError::Io(format!("{}: {e}", path.display()))
+}
+
+/// What a finished invocation did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// The results folder.
+    pub out: PathBuf,
+    /// Every run of this folder's part of the plan, in plan order.
+    pub records: Vec<RunRecord>,
+    /// Runs executed by this invocation (the rest were already done).
+    pub executed: usize,
+    /// Evaluations used by the runs executed now.
+    pub evaluations: u64,
+    /// Wall time of this invocation.
+    pub wall: Duration,
+}
+
+/// The files a results folder holds; `--force` removes exactly these.
+const OWN_FILES: [&str; 4] = ["runs.csv", "trace.csv", "provenance.toml", "manifest.toml"];
+const PARTIAL_DIR: &str = ".runs";
+
+/// Runs `manifest` (its part `options.shard`) into `options.out`.
+pub fn execute(manifest: &Manifest, options: &RunOptions) -> Result<Summary, RunError> {
+    let started = Instant::now();
+    let out = &options.out;
+    let runs: Vec<Run> = plan(manifest)
+        .into_iter()
+        .filter(|r| options.shard.contains(r))
+        .collect();
+    let partial = out.join(PARTIAL_DIR);
+    if options.resume && !partial.exists() && out.join("runs.csv").exists() {
+        // A finished folder: if it is of the same manifest and shard, nothing is left to run and
+        // nothing is touched.
+        let old = Provenance::read(out).map_err(RunError::Input)?;
+        check_same_experiment(
+            out,
+            &old,
+            &sha256_hex(&manifest.source),
+            &options.shard.to_string(),
+        )?;
+        let records = records::read(&out.join("runs.csv")).map_err(RunError::Io)?;
+        return Ok(Summary {
+            out: out.clone(),
+            records,
+            executed: 0,
+            evaluations: 0,
+            wall: started.elapsed(),
+        });
+    }
+    let mut provenance = prepare_folder(manifest, options, runs.len())?;
+    fs::create_dir_all(&partial).map_err(io(&partial))?;
+
+    let pending: Vec<&Run> = runs.iter().filter(|r| !is_done(&partial, r)).collect();
+    let bar = progress_bar(options.progress, runs.len(), runs.len() - pending.len());
+    let best = Mutex::new(f64::INFINITY);
+    let threads = if options.threads == 0 {
+        rayon::current_num_threads()
+    } else {
+        options.threads
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| RunError::Io(format!("cannot start {threads} threads: {e}")))?;
+    let evaluations: Vec<u64> = pool.install(|| {
+        pending
+            .par_iter()
+            .map(|run| {
+                let (record, trace) = execute_run(manifest, run);
+                write_run(&partial, &record, &trace)?;
+                if record.status == Status::Ok {
+                    let mut best = best.lock().expect("no panics while held");
+                    *best = best.min(record.max_err_deg);
+                    bar.set_message(format!("best max error {:.4} deg", *best));
+                }
+                bar.inc(1);
+                Ok(record.evaluations)
+            })
+            .collect::<Result<Vec<u64>, RunError>>()
+    })?;
+    bar.finish_and_clear();
+
+    let records = finalize(out, &runs)?;
+    provenance.threads = threads;
+    provenance.finished = now_utc();
+    provenance.write(out).map_err(io(out))?;
+    Ok(Summary {
+        out: out.clone(),
+        records,
+        executed: pending.len(),
+        evaluations: evaluations.iter().sum(),
+        wall: started.elapsed(),
+    })
+}
+
+/// Checks the folder against the options and writes the manifest copy and provenance; refuses
+/// (with nothing written) to touch a folder that holds other results.
+fn prepare_folder(
+    manifest: &Manifest,
+    options: &RunOptions,
+    runs: usize,
+) -> Result<Provenance, RunError> {
+    let out = &options.out;
+    let sha = sha256_hex(&manifest.source);
+    let shard = options.shard.to_string();
+    let existing = out.join("provenance.toml").exists();
+    let nonempty = out.exists() && fs::read_dir(out).map_err(io(out))?.next().is_some();
+    let mut invocations = 1;
+    let mut started = now_utc();
+    if existing && options.resume && !options.force {
+        let old = Provenance::read(out).map_err(RunError::Input)?;
+        check_same_experiment(out, &old, &sha, &shard)?;
+        invocations = old.invocations + 1;
+        started = old.started;
+    } else if nonempty && options.force {
+        if !existing {
+            return Err(RunError::Input(format!(
+                "{}: exists and is not a steerbench results folder; --force replaces only those",
+                out.display()
+            )));
+        }
+        for name in OWN_FILES {
+            let path = out.join(name);
+            if path.exists() {
+                fs::remove_file(&path).map_err(io(&path))?;
+            }
+        }
+        let partial = out.join(PARTIAL_DIR);
+        if partial.exists() {
+            fs::remove_dir_all(&partial).map_err(io(&partial))?;
+        }
+    } else if nonempty {
+        return Err(RunError::Input(format!(
+            "{}: already holds results; use --resume to continue them or --force to replace \
+             them (nothing was changed)",
+            out.display()
+        )));
+    }
+    fs::create_dir_all(out).map_err(io(out))?;
+    let copy = out.join("manifest.toml");
+    if !copy.exists() {
+        fs::write(&copy, &manifest.source).map_err(io(&copy))?;
+    }
+    let (crate_version, git_commit, rustc) = build_info();
+    let provenance = Provenance {
+        manifest: options.manifest_path.clone(),
+        manifest_sha256: sha,
+        name: manifest.name.clone(),
+        shard,
+        crate_version: crate_version.to_string(),
+        git_commit: git_commit.to_string(),
+        rustc: rustc.to_string(),
+        threads: options.threads,
+        runs,
+        started,
+        finished: String::new(),
+        invocations,
+        merged_from: Vec::new(),
+    };
+    provenance.write(out).map_err(io(out))?;
+    Ok(provenance)
+}
+
+/// Refuses to resume a folder of another manifest or another shard.
+fn check_same_experiment(
+    out: &Path,
+    old: &Provenance,
+    sha: &str,
+    shard: &str,
+) -> Result<(), RunError> {
+    if old.manifest_sha256 != sha {
+        return Err(RunError::Input(format!(
+            "{}: holds results of a different manifest (sha256 {} here, {} in the folder); \
+             nothing was changed",
+            out.display(),
+            &sha[..12],
+            &old.manifest_sha256[..12.min(old.manifest_sha256.len())]
+        )));
+    }
+    if old.shard != shard {
+        return Err(RunError::Input(format!(
+            "{}: holds shard {} but --shard {shard} was asked; nothing was changed",
+            out.display(),
+            old.shard
+        )));
+    }
+    Ok(())
+}
+
+fn progress_bar(enabled: bool, total: usize, done: usize) -> ProgressBar {
+    if !enabled {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} runs, {elapsed} elapsed, ETA {eta} {msg}",
+        )
+        .expect("a valid template"),
+    );
+    bar.set_position(done as u64);
+    bar
+}
+
+fn run_file(partial: &Path, run: &Run) -> PathBuf {
+    partial.join(format!("{:06}.run.csv", run.index))
+}
+
+fn trace_file(partial: &Path, run: &Run) -> PathBuf {
+    partial.join(format!("{:06}.trace.csv", run.index))
+}
+
+/// A run is done when its run file holds exactly its record and its trace file reads.
+fn is_done(partial: &Path, run: &Run) -> bool {
+    let records: Result<Vec<RunRecord>, String> = records::read(&run_file(partial, run));
+    let traces: Result<Vec<TraceRecord>, String> = records::read(&trace_file(partial, run));
+    matches!((records, traces), (Ok(r), Ok(_)) if r.len() == 1 && r[0].run == run.index)
+}
+
+fn write_run(partial: &Path, record: &RunRecord, trace: &[TraceRecord]) -> Result<(), RunError> {
+    let stub = Run {
+        index: record.run,
+        solver: 0,
+        configuration: crate::model::Configuration::PAPER,
+        replicate: 0,
+        seed: 0,
+    };
+    let trace_path = trace_file(partial, &stub);
+    records::write_atomic(&trace_path, trace).map_err(io(&trace_path))?;
+    let run_path = run_file(partial, &stub);
+    records::write_atomic(&run_path, std::slice::from_ref(record)).map_err(io(&run_path))
+}
+
+/// Writes `runs.csv` and `trace.csv` in plan order from the per-run files, then removes them.
+fn finalize(out: &Path, runs: &[Run]) -> Result<Vec<RunRecord>, RunError> {
+    let partial = out.join(PARTIAL_DIR);
+    let runs_csv = out.join("runs.csv");
+    let mut all_runs = Vec::with_capacity(runs.len());
+    let mut all_traces = Vec::new();
+    for run in runs {
+        let mut record: Vec<RunRecord> =
+            records::read(&run_file(&partial, run)).map_err(RunError::Io)?;
+        let trace: Vec<TraceRecord> =
+            records::read(&trace_file(&partial, run)).map_err(RunError::Io)?;
+        all_runs.append(&mut record);
+        all_traces.extend(trace);
+    }
+    let trace_csv = out.join("trace.csv");
+    records::write_atomic(&trace_csv, &all_traces).map_err(io(&trace_csv))?;
+    records::write_atomic(&runs_csv, &all_runs).map_err(io(&runs_csv))?;
+    fs::remove_dir_all(&partial).map_err(io(&partial))?;
+    Ok(all_runs)
+}
+
+/// Executes one run: its problem, its solver, its seeded generator, then the metrics of the best
+/// design and the thinned trace. Depends only on the manifest and the run.
+pub fn execute_run(manifest: &Manifest, run: &Run) -> (RunRecord, Vec<TraceRecord>) {
+    let spec = &manifest.solvers[run.solver];
+    let objective = Objective::new(manifest.vehicle, &manifest.objective, run.configuration);
+    let problem = Problem::new(
+        objective,
+        &manifest.bounds.lower,
+        &manifest.bounds.upper,
+        &manifest.fixed,
+    );
+    let solver = spec.build(&manifest.solvers);
+    let mut rng = ChaCha8Rng::seed_from_u64(run.seed);
+    let clock = Instant::now();
+    let outcome = solve::run(solver.as_ref(), &problem, manifest.budget, &mut rng);
+    let wall_ms = clock.elapsed().as_secs_f64() * 1e3;
+    let sweep_points = manifest.objective.sweep_points;
+    let m = metrics::evaluate(problem.objective(), &outcome.design, sweep_points);
+    let [t1, t2, t3] = run.configuration.signs();
+    let [a, b, c, d, e, beta] = outcome.design;
+    let record = RunRecord {
+        solver: spec.name.clone(),
+        t1,
+        t2,
+        t3,
+        replicate: run.replicate,
+        seed: run.seed,
+        evaluations: outcome.evaluations,
+        wall_ms,
+        objective: outcome.objective,
+        max_err_deg: m.max_err_deg,
+        rms_err_deg: m.rms_err_deg,
+        max_err_right_deg: m.max_err_right_deg,
+        min_transmission_deg: m.min_transmission_deg,
+        assembles: m.assembles,
+        a,
+        b,
+        c,
+        d,
+        e,
+        beta,
+        status: m.status,
+        run: run.index,
+        kind: spec.kind_name().to_string(),
+        stop: outcome.stop.as_str().to_string(),
+        penalty: m.penalty,
+        worst_inner_deg: m.worst_inner_deg,
+        rms_err_right_deg: m.rms_err_right_deg,
+        right_reach_deg: m.right_reach_deg,
+        right_locks: m.right_locks,
+        min_transmission_right_deg: m.min_transmission_right_deg,
+        straight_outer_deg: m.straight_outer_deg,
+    };
+    let trace = thin_trace(&outcome)
+        .into_iter()
+        .map(|point| TraceRecord {
+            solver: spec.name.clone(),
+            t1,
+            t2,
+            t3,
+            replicate: run.replicate,
+            evaluations: point.evaluations,
+            objective: point.objective,
+            max_err_deg: metrics::max_error_deg(problem.objective(), &point.design, sweep_points),
+            run: run.index,
+        })
+        .collect();
+    (record, trace)
+}
+
+/// The improvements kept for `trace.csv`: in each log-spaced bin of evaluations
+/// (`floor(TRACE_ROWS_PER_DECADE * log10(evaluations))`) the last improvement, so a few dozen
+/// rows per run; then a final row at the run's total evaluations with its final best.
+pub fn thin_trace(outcome: &Outcome) -> Vec<TracePoint> {
+    let bin = |evaluations: u64| {
+        (TRACE_ROWS_PER_DECADE * (evaluations.max(1) as f64).log10()).floor() as i64
+    };
+    let mut kept: Vec<TracePoint> = Vec::new();
+    for point in &outcome.trace {
+        match kept.last_mut() {
+            Some(last) if bin(last.evaluations) == bin(point.evaluations) => *last = *point,
+            _ => kept.push(*point),
+        }
+    }
+    if kept
+        .last()
+        .is_none_or(|last| last.evaluations < outcome.evaluations)
+    {
+        kept.push(TracePoint {
+            evaluations: outcome.evaluations,
+            objective: outcome.objective,
+            design: outcome.design,
+        });
+    }
+    kept
+}
