@@ -56,6 +56,9 @@ enum Command {
         /// Replace the results in an existing folder.
         #[arg(long)]
         force: bool,
+        /// Stop after this many runs as if interrupted (for testing --resume).
+        #[arg(long, hide = true)]
+        stop_after: Option<usize>,
     },
     /// Combine the shard folders of one manifest into what an unsharded run writes.
     Merge {
@@ -102,10 +105,25 @@ fn main() -> ExitCode {
             shard,
             resume,
             force,
-        }) => run(&manifest, out, threads, shard.as_deref(), resume, force),
+            stop_after,
+        }) => run(
+            &manifest,
+            out,
+            threads,
+            shard.as_deref(),
+            (resume, force),
+            stop_after,
+        ),
         Some(Command::Merge { out, force, shards }) => merge(&out, &shards, force),
         // The main job: the paper's experiment, continued where an earlier invocation stopped.
-        None => run(Path::new(PAPER_MANIFEST), None, 0, None, true, false),
+        None => run(
+            Path::new(PAPER_MANIFEST),
+            None,
+            0,
+            None,
+            (true, false),
+            None,
+        ),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
@@ -133,8 +151,8 @@ fn run(
     out: Option<PathBuf>,
     threads: usize,
     shard: Option<&str>,
-    resume: bool,
-    force: bool,
+    (resume, force): (bool, bool),
+    stop_after: Option<usize>,
 ) -> Result<(), Failure> {
     let shard: Shard = match shard {
         None => Shard::WHOLE,
@@ -159,8 +177,16 @@ fn run(
         resume: resume && !force,
         force,
         progress: true,
+        stop_after,
     };
     let summary = runner::execute(&manifest, &options)?;
+    if summary.records.is_empty() && summary.executed > 0 {
+        println!(
+            "stopped after {} runs as asked; continue with --resume",
+            summary.executed
+        );
+        return Ok(());
+    }
     print_summary(&manifest, &summary);
     Ok(())
 }
@@ -177,7 +203,12 @@ fn print_summary(manifest: &manifest::Manifest, summary: &runner::Summary) {
         summary.evaluations as f64 / seconds.max(1e-9)
     );
     println!("best max structural error per solver (status ok, over all configurations):");
-    for spec in &manifest.solvers {
+    let standalone = manifest
+        .solvers
+        .iter()
+        .zip(&manifest.solver_tables)
+        .filter(|(_, table)| table.standalone);
+    for (spec, _) in standalone {
         let best = summary
             .records
             .iter()

@@ -82,7 +82,8 @@ impl Configurations {
     }
 }
 
-/// One `[[solver]]` table: its label, its kind and its remaining settings, which the solver layer
+/// One `[[solver]]` table: its label, its kind, whether it runs on its own (`standalone`, default
+/// true; `false` makes it a chain stage only) and its remaining settings, which the solver layer
 /// interprets.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolverEntry {
@@ -90,6 +91,8 @@ pub struct SolverEntry {
     pub name: String,
     /// `ga`, `nelder_mead`, `pso`, `sqp` or `chain`.
     pub kind: String,
+    /// False for a solver that only serves as a chain stage (`standalone = false`).
+    pub standalone: bool,
     /// The other keys of the table.
     pub settings: toml::Table,
     /// Byte range of the table in the manifest, to locate errors in its settings.
@@ -251,13 +254,41 @@ impl<'a> Context<'a> {
 
     fn toml_error(&self, e: &toml::de::Error) -> ManifestError {
         let message = e.message().trim().to_string();
-        let field = field_of_message(&message);
+        let field = e
+            .span()
+            .and_then(|span| self.key_at(span.start))
+            .or_else(|| field_of_message(&message));
         ManifestError {
             path: self.path.to_path_buf(),
             location: e.span().map(|s| self.line_column(s.start)),
             field,
             message,
         }
+    }
+
+    /// The dotted key whose line holds `offset`: the key before `=` on that line, under the last
+    /// `[table]` or `[[table]]` header above it.
+    fn key_at(&self, offset: usize) -> Option<String> {
+        let offset = offset.min(self.source.len());
+        let line_start = self.source[..offset].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = self.source[offset..]
+            .find('\n')
+            .map_or(self.source.len(), |i| offset + i);
+        let line = &self.source[line_start..line_end];
+        let key = line.split_once('=')?.0.trim();
+        if key.is_empty() || key.starts_with('#') {
+            return None;
+        }
+        let table = self.source[..line_start]
+            .lines()
+            .rev()
+            .map(str::trim)
+            .find(|l| l.starts_with('['))
+            .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+        Some(match table {
+            Some(table) => format!("{table}.{key}"),
+            None => key.to_string(),
+        })
     }
 
     fn validate(&self, raw: RawManifest) -> Result<Manifest, ManifestError> {
@@ -589,6 +620,18 @@ impl<'a> Context<'a> {
                     ));
                 }
             };
+            let standalone = match table.remove("standalone") {
+                None => true,
+                Some(toml::Value::Boolean(b)) => b,
+                Some(_) => {
+                    return Err(self.key_error(
+                        &span,
+                        "standalone",
+                        &field("standalone"),
+                        "must be true or false",
+                    ));
+                }
+            };
             if entries.iter().any(|e| e.name == name) {
                 return Err(self.key_error(
                     &span,
@@ -600,8 +643,17 @@ impl<'a> Context<'a> {
             entries.push(SolverEntry {
                 name,
                 kind,
+                standalone,
                 settings: table,
                 span,
+            });
+        }
+        if !entries.iter().any(|e| e.standalone) {
+            return Err(ManifestError {
+                path: self.path.to_path_buf(),
+                location: None,
+                field: Some("solver".into()),
+                message: "every solver has standalone = false: nothing would run".into(),
             });
         }
         Ok(entries)

@@ -10,7 +10,8 @@ use crate::model::Configuration;
 /// One run of the plan.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Run {
-    /// Position in the plan (configuration-major, then replicate, then solver in manifest order).
+    /// Position in the plan (configuration-major, then replicate, then the standalone solvers in
+    /// manifest order).
     pub index: usize,
     /// Index of the solver in the manifest.
     pub solver: usize,
@@ -28,7 +29,9 @@ pub fn plan(manifest: &Manifest) -> Vec<Run> {
     for configuration in manifest.configurations.to_vec() {
         for replicate in 0..manifest.replicates {
             let seed = run_seed(manifest.seed, configuration, replicate);
-            for solver in 0..manifest.solvers.len() {
+            let standalone =
+                (0..manifest.solvers.len()).filter(|&i| manifest.solver_tables[i].standalone);
+            for solver in standalone {
                 runs.push(Run {
                     index: runs.len(),
                     solver,

@@ -47,6 +47,9 @@ pub struct RunOptions {
     pub force: bool,
     /// Show a progress bar on stderr (drawn only when stderr is a terminal).
     pub progress: bool,
+    /// Stop after this many runs, leaving the folder as an interrupted run would (for testing
+    /// resume).
+    pub stop_after: Option<usize>,
 }
 
 /// Why a run of the runner failed.
@@ -120,7 +123,11 @@ pub fn execute(manifest: &Manifest, options: &RunOptions) -> Result<Summary, Run
     let mut provenance = prepare_folder(manifest, options, runs.len())?;
     fs::create_dir_all(&partial).map_err(io(&partial))?;
 
-    let pending: Vec<&Run> = runs.iter().filter(|r| !is_done(&partial, r)).collect();
+    let mut pending: Vec<&Run> = runs.iter().filter(|r| !is_done(&partial, r)).collect();
+    let interrupt = options.stop_after.filter(|&n| n < pending.len());
+    if let Some(n) = interrupt {
+        pending.truncate(n);
+    }
     let bar = progress_bar(options.progress, runs.len(), runs.len() - pending.len());
     let best = Mutex::new(f64::INFINITY);
     let threads = if options.threads == 0 {
@@ -149,6 +156,15 @@ pub fn execute(manifest: &Manifest, options: &RunOptions) -> Result<Summary, Run
             .collect::<Result<Vec<u64>, RunError>>()
     })?;
     bar.finish_and_clear();
+    if interrupt.is_some() {
+        return Ok(Summary {
+            out: out.clone(),
+            records: Vec::new(),
+            executed: pending.len(),
+            evaluations: evaluations.iter().sum(),
+            wall: started.elapsed(),
+        });
+    }
 
     let records = finalize(out, &runs)?;
     provenance.threads = threads;
@@ -272,32 +288,25 @@ fn progress_bar(enabled: bool, total: usize, done: usize) -> ProgressBar {
     bar
 }
 
-fn run_file(partial: &Path, run: &Run) -> PathBuf {
-    partial.join(format!("{:06}.run.csv", run.index))
+fn run_file(partial: &Path, index: usize) -> PathBuf {
+    partial.join(format!("{index:06}.run.csv"))
 }
 
-fn trace_file(partial: &Path, run: &Run) -> PathBuf {
-    partial.join(format!("{:06}.trace.csv", run.index))
+fn trace_file(partial: &Path, index: usize) -> PathBuf {
+    partial.join(format!("{index:06}.trace.csv"))
 }
 
 /// A run is done when its run file holds exactly its record and its trace file reads.
 fn is_done(partial: &Path, run: &Run) -> bool {
-    let records: Result<Vec<RunRecord>, String> = records::read(&run_file(partial, run));
-    let traces: Result<Vec<TraceRecord>, String> = records::read(&trace_file(partial, run));
+    let records: Result<Vec<RunRecord>, String> = records::read(&run_file(partial, run.index));
+    let traces: Result<Vec<TraceRecord>, String> = records::read(&trace_file(partial, run.index));
     matches!((records, traces), (Ok(r), Ok(_)) if r.len() == 1 && r[0].run == run.index)
 }
 
 fn write_run(partial: &Path, record: &RunRecord, trace: &[TraceRecord]) -> Result<(), RunError> {
-    let stub = Run {
-        index: record.run,
-        solver: 0,
-        configuration: crate::model::Configuration::PAPER,
-        replicate: 0,
-        seed: 0,
-    };
-    let trace_path = trace_file(partial, &stub);
+    let trace_path = trace_file(partial, record.run);
     records::write_atomic(&trace_path, trace).map_err(io(&trace_path))?;
-    let run_path = run_file(partial, &stub);
+    let run_path = run_file(partial, record.run);
     records::write_atomic(&run_path, std::slice::from_ref(record)).map_err(io(&run_path))
 }
 
@@ -309,9 +318,9 @@ fn finalize(out: &Path, runs: &[Run]) -> Result<Vec<RunRecord>, RunError> {
     let mut all_traces = Vec::new();
     for run in runs {
         let mut record: Vec<RunRecord> =
-            records::read(&run_file(&partial, run)).map_err(RunError::Io)?;
+            records::read(&run_file(&partial, run.index)).map_err(RunError::Io)?;
         let trace: Vec<TraceRecord> =
-            records::read(&trace_file(&partial, run)).map_err(RunError::Io)?;
+            records::read(&trace_file(&partial, run.index)).map_err(RunError::Io)?;
         all_runs.append(&mut record);
         all_traces.extend(trace);
     }

@@ -1,0 +1,387 @@
+//! The runner as users drive it: results that depend only on the manifest (not on threads,
+//! shards, interruptions), and bad input that gets exit status 2 and loses nothing.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// A small experiment: every solver kind, two configurations, three replicates.
+const MANIFEST: &str = r#"
+name = "tiny"
+seed = 11
+replicates = 3
+configurations = [[-1, -1, -1], [1, -1, -1]]
+budget = 1500
+
+[[solver]]
+kind = "ga"
+population = 20
+
+[[solver]]
+kind = "nelder_mead"
+
+[[solver]]
+kind = "pso"
+particles = 10
+
+[[solver]]
+kind = "sqp"
+
+[[solver]]
+name = "ga+sqp"
+kind = "chain"
+stages = ["ga", "sqp"]
+shares = [0.6, 0.4]
+"#;
+
+fn steerbench(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_steerbench"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .output()
+        .expect("the binary runs")
+}
+
+fn ok(output: Output) -> Output {
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+fn setup(manifest: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.toml");
+    fs::write(&path, manifest).unwrap();
+    (dir, path)
+}
+
+/// `runs.csv` without its `wall_ms` column, and `trace.csv`, as text.
+fn results(dir: &Path) -> (String, String) {
+    let mut reader = csv::Reader::from_path(dir.join("runs.csv")).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    let wall = headers.iter().position(|h| h == "wall_ms").unwrap();
+    let mut runs = String::new();
+    for record in reader.records() {
+        let record = record.unwrap();
+        let row: Vec<&str> = record
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != wall)
+            .map(|(_, v)| v)
+            .collect();
+        runs.push_str(&row.join(","));
+        runs.push('\n');
+    }
+    (runs, fs::read_to_string(dir.join("trace.csv")).unwrap())
+}
+
+#[test]
+fn thread_count_does_not_change_the_results() {
+    let (dir, _) = setup(MANIFEST);
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "one", "--threads", "1"],
+    ));
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "two", "--threads", "2"],
+    ));
+    let one = results(&dir.path().join("one"));
+    assert_eq!(one, results(&dir.path().join("two")));
+    assert_eq!(one.0.lines().count(), 5 * 2 * 3);
+    // Provenance and the manifest copy are there; the partial folder is gone.
+    let provenance = fs::read_to_string(dir.path().join("one/provenance.toml")).unwrap();
+    assert!(provenance.contains("manifest_sha256") && provenance.contains("threads = 1"));
+    assert_eq!(
+        fs::read_to_string(dir.path().join("one/manifest.toml")).unwrap(),
+        MANIFEST
+    );
+    assert!(!dir.path().join("one/.runs").exists());
+}
+
+#[test]
+fn merged_shards_equal_the_unsharded_run() {
+    let (dir, _) = setup(MANIFEST);
+    ok(steerbench(dir.path(), &["run", "m.toml", "--out", "whole"]));
+    for k in 1..=3 {
+        let shard = format!("{k}/3");
+        let out = format!("s{k}");
+        ok(steerbench(
+            dir.path(),
+            &["run", "m.toml", "--out", &out, "--shard", &shard],
+        ));
+    }
+    ok(steerbench(
+        dir.path(),
+        &["merge", "--out", "merged", "s1", "s2", "s3"],
+    ));
+    assert_eq!(
+        results(&dir.path().join("whole")),
+        results(&dir.path().join("merged"))
+    );
+
+    // A missing shard, a doubled shard, and shards of another manifest are refused.
+    let missing = steerbench(dir.path(), &["merge", "--out", "m2", "s1", "s2"]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("missing"));
+    let doubled = steerbench(
+        dir.path(),
+        &["merge", "--out", "m3", "s1", "s1", "s2", "s3"],
+    );
+    assert_eq!(doubled.status.code(), Some(2));
+    fs::write(
+        dir.path().join("other.toml"),
+        MANIFEST.replace("seed = 11", "seed = 12"),
+    )
+    .unwrap();
+    ok(steerbench(
+        dir.path(),
+        &["run", "other.toml", "--out", "o1", "--shard", "1/3"],
+    ));
+    let foreign = steerbench(dir.path(), &["merge", "--out", "m4", "o1", "s2", "s3"]);
+    assert_eq!(foreign.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&foreign.stderr).contains("another manifest"));
+    assert!(!dir.path().join("m4").exists());
+}
+
+#[test]
+fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
+    let (dir, _) = setup(MANIFEST);
+    ok(steerbench(dir.path(), &["run", "m.toml", "--out", "whole"]));
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "cut", "--stop-after", "7"],
+    ));
+    let partial = dir.path().join("cut/.runs");
+    let done = fs::read_dir(&partial).unwrap().count();
+    assert_eq!(done, 14, "seven runs, two files each");
+    assert!(!dir.path().join("cut/runs.csv").exists());
+    // What a kill in the middle of writing leaves: a stray temporary file and a damaged run file.
+    fs::write(partial.join("000009.run.tmp"), "solver,t1\nga,-").unwrap();
+    fs::write(partial.join("000003.run.csv"), "solver,t1,t2\nga,-1").unwrap();
+    // Without --resume the folder is refused and left as it is.
+    let refused = steerbench(dir.path(), &["run", "m.toml", "--out", "cut"]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert_eq!(fs::read_dir(&partial).unwrap().count(), 15);
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "cut", "--resume"],
+    ));
+    assert_eq!(
+        results(&dir.path().join("whole")),
+        results(&dir.path().join("cut"))
+    );
+    let provenance = fs::read_to_string(dir.path().join("cut/provenance.toml")).unwrap();
+    assert!(provenance.contains("invocations = 2"), "{provenance}");
+}
+
+#[test]
+fn a_killed_run_resumes_to_the_uninterrupted_result() {
+    let (dir, _) = setup(&MANIFEST.replace("budget = 1500", "budget = 6000"));
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "whole", "--threads", "2"],
+    ));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_steerbench"))
+        .args(["run", "m.toml", "--out", "killed", "--threads", "1"])
+        .current_dir(dir.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let partial = dir.path().join("killed/.runs");
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while Instant::now() < deadline {
+        let files = fs::read_dir(&partial).map_or(0, |d| d.count());
+        if files >= 4 || child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "killed", "--resume"],
+    ));
+    assert_eq!(
+        results(&dir.path().join("whole")),
+        results(&dir.path().join("killed"))
+    );
+}
+
+#[test]
+fn a_refused_run_leaves_earlier_results_untouched() {
+    let (dir, _) = setup(MANIFEST);
+    ok(steerbench(dir.path(), &["run", "m.toml", "--out", "r"]));
+    let before: Vec<(String, Vec<u8>)> =
+        ["runs.csv", "trace.csv", "provenance.toml", "manifest.toml"]
+            .iter()
+            .map(|f| {
+                (
+                    f.to_string(),
+                    fs::read(dir.path().join("r").join(f)).unwrap(),
+                )
+            })
+            .collect();
+    // Run again without flags, resume with another manifest, and a bad manifest: all refused.
+    let again = steerbench(dir.path(), &["run", "m.toml", "--out", "r"]);
+    assert_eq!(again.status.code(), Some(2));
+    fs::write(
+        dir.path().join("other.toml"),
+        MANIFEST.replace("budget = 1500", "budget = 1600"),
+    )
+    .unwrap();
+    let other = steerbench(dir.path(), &["run", "other.toml", "--out", "r", "--resume"]);
+    assert_eq!(other.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&other.stderr).contains("different manifest"));
+    fs::write(
+        dir.path().join("bad.toml"),
+        MANIFEST.replace("budget = 1500", "budget = 0"),
+    )
+    .unwrap();
+    let bad = steerbench(dir.path(), &["run", "bad.toml", "--out", "r", "--force"]);
+    assert_eq!(bad.status.code(), Some(2));
+    // Resuming a finished folder of the same manifest changes nothing either.
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "r", "--resume"],
+    ));
+    for (name, bytes) in before {
+        assert_eq!(
+            fs::read(dir.path().join("r").join(&name)).unwrap(),
+            bytes,
+            "{name} changed"
+        );
+    }
+    // --force replaces them.
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "r", "--force"],
+    ));
+}
+
+/// Each kind of bad manifest: exit 2, one line naming the file, the line and the field, nothing
+/// written.
+#[test]
+fn bad_manifests_are_refused_with_the_field_named() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("budget = 1500", "budget = 0", "budget"),
+        ("budget = 1500", "budget = -3", "budget"),
+        ("replicates = 3", "replicates = 0", "replicates"),
+        ("seed = 11", "seed = 11\nunknown_key = 1", "unknown_key"),
+        ("name = \"tiny\"", "name = \"../escape\"", "name"),
+        (
+            "configurations = [[-1, -1, -1], [1, -1, -1]]",
+            "configurations = [[-1, 0, -1]]",
+            "configurations",
+        ),
+        (
+            "configurations = [[-1, -1, -1], [1, -1, -1]]",
+            "configurations = \"some\"",
+            "configurations",
+        ),
+        (
+            "configurations = [[-1, -1, -1], [1, -1, -1]]",
+            "configurations = [[1, 1, 1], [1, 1, 1]]",
+            "configurations",
+        ),
+        (
+            "budget = 1500",
+            "budget = 1500\n[bounds]\nlower = [8, 20, 5, 5, -13]",
+            "bounds.lower",
+        ),
+        (
+            "budget = 1500",
+            "budget = 1500\n[bounds]\nlower = [8, 20, 5, 5, 14, 225]",
+            "bounds",
+        ),
+        (
+            "budget = 1500",
+            "budget = 1500\n[vehicle]\nwheelbase = 0",
+            "vehicle.wheelbase",
+        ),
+        (
+            "budget = 1500",
+            "budget = 1500\n[vehicle]\npivot = \"sideways\"",
+            "pivot",
+        ),
+        (
+            "budget = 1500",
+            "budget = 1500\n[vehicle]\nmax_inner_deg = 95",
+            "vehicle.max_inner_deg",
+        ),
+        (
+            "budget = 1500",
+            "budget = 1500\n[objective]\nprecision_points = 1",
+            "objective.precision_points",
+        ),
+        (
+            "budget = 1500",
+            "budget = 1500\n[objective]\npenalty = -1.0",
+            "objective.penalty",
+        ),
+        (
+            "budget = 1500",
+            "budget = 1500\n[objective]\nturns = \"right\"",
+            "turns",
+        ),
+        (
+            "budget = 1500",
+            "budget = 1500\n[objective]\nfixed = { f = 0.0 }",
+            "objective.fixed.f",
+        ),
+        (
+            "budget = 1500",
+            "budget = 1500\n[objective]\nfixed = { e = 40.0 }",
+            "objective.fixed.e",
+        ),
+        (
+            "budget = 1500",
+            "budget = 1500\n[objective]\nmin_transmission_deg = 120",
+            "objective.min_transmission_deg",
+        ),
+        ("population = 20", "population = 1", "solver[0].population"),
+        (
+            "population = 20",
+            "population = 20\nselection = 1.5",
+            "solver[0].selection",
+        ),
+        ("population = 20", "populaton = 20", "populaton"),
+        ("particles = 10", "particles = 10\nswarm = 3", "swarm"),
+        ("kind = \"sqp\"", "kind = \"newton\"", "solver[3].kind"),
+        (
+            "stages = [\"ga\", \"sqp\"]",
+            "stages = [\"ga\", \"bfgs\"]",
+            "solver[4].stages",
+        ),
+        (
+            "shares = [0.6, 0.4]",
+            "shares = [0.6, 0.5]",
+            "solver[4].shares",
+        ),
+        ("shares = [0.6, 0.4]", "shares = [1.0]", "solver[4].shares"),
+    ];
+    for (from, to, field) in cases {
+        assert!(MANIFEST.contains(from), "{from}");
+        let (dir, _) = setup(&MANIFEST.replacen(from, to, 1));
+        let output = steerbench(dir.path(), &["run", "m.toml", "--out", "out"]);
+        let message = String::from_utf8_lossy(&output.stderr).to_string();
+        assert_eq!(output.status.code(), Some(2), "{to}: {message}");
+        assert_eq!(message.lines().count(), 1, "{to}: {message}");
+        assert!(
+            message.starts_with("steerbench: m.toml:"),
+            "{to}: {message}"
+        );
+        assert!(message.contains(field), "{to}: {message} lacks {field}");
+        assert!(
+            !dir.path().join("out").exists(),
+            "{to}: something was written"
+        );
+    }
+}
