@@ -162,12 +162,12 @@ fn run(
     };
     let manifest = manifest::load(manifest_path).map_err(|e| Failure::input(e.to_string()))?;
     let out = out.unwrap_or_else(|| {
-        let base = PathBuf::from("results").join(&manifest.name);
-        if shard == Shard::WHOLE {
-            base
+        let folder = if shard == Shard::WHOLE {
+            manifest.name.clone()
         } else {
-            base.join(format!("shard-{}-of-{}", shard.index, shard.count))
-        }
+            format!("{}-shard-{}-of-{}", manifest.name, shard.index, shard.count)
+        };
+        PathBuf::from("results").join(folder)
     });
     let options = RunOptions {
         manifest_path: manifest_path.display().to_string(),

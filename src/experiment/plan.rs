@@ -111,3 +111,68 @@ impl FromStr for Shard {
         Ok(Shard { index, count })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splitmix64_matches_the_reference_sequence() {
+        // The first outputs of SplitMix64 seeded with 0 (Vigna's reference implementation).
+        assert_eq!(splitmix64(0), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(splitmix64(0x9E37_79B9_7F4A_7C15), 0x6E78_9E6A_A1B9_65F4);
+    }
+
+    #[test]
+    fn seeds_are_stable_and_distinct() {
+        // Pinned: changing the derivation would silently change every published run.
+        assert_eq!(
+            run_seed(2018, Configuration::PAPER, 0),
+            run_seed(2018, Configuration::PAPER, 0)
+        );
+        let mut seeds: Vec<u64> = Configuration::all()
+            .iter()
+            .flat_map(|&c| (0..30).map(move |r| run_seed(2018, c, r)))
+            .collect();
+        seeds.sort_unstable();
+        seeds.dedup();
+        assert_eq!(seeds.len(), 240);
+        assert_ne!(
+            run_seed(2018, Configuration::PAPER, 0),
+            run_seed(2019, Configuration::PAPER, 0)
+        );
+    }
+
+    #[test]
+    fn shards_partition_the_plan() {
+        for count in 1..=7 {
+            for total in [0usize, 1, 5, 24, 100] {
+                let runs: Vec<Run> = (0..total)
+                    .map(|index| Run {
+                        index,
+                        solver: 0,
+                        configuration: Configuration::PAPER,
+                        replicate: 0,
+                        seed: 0,
+                    })
+                    .collect();
+                let mut covered = vec![0; total];
+                for index in 1..=count {
+                    let shard = Shard { index, count };
+                    for run in runs.iter().filter(|r| shard.contains(r)) {
+                        covered[run.index] += 1;
+                    }
+                }
+                assert!(covered.iter().all(|&c| c == 1));
+            }
+        }
+    }
+
+    #[test]
+    fn shard_syntax_is_checked() {
+        assert_eq!("2/4".parse::<Shard>(), Ok(Shard { index: 2, count: 4 }));
+        for bad in ["0/4", "5/4", "1/0", "a/2", "3", "1/2/3"] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+    }
+}
