@@ -138,14 +138,32 @@ pub const SOLVER_KINDS: [&str; 5] = ["ga", "nelder_mead", "pso", "sqp", "chain"]
 struct RawManifest {
     name: Spanned<String>,
     description: Option<String>,
-    seed: Option<Spanned<i64>>,
-    replicates: Option<Spanned<i64>>,
+    seed: Option<Spanned<Count>>,
+    replicates: Option<Spanned<Count>>,
     configurations: Option<Spanned<RawConfigurations>>,
-    budget: Option<Spanned<i64>>,
+    budget: Option<Spanned<Count>>,
     vehicle: Option<RawVehicle>,
     objective: Option<RawObjective>,
     bounds: Option<RawBounds>,
     solver: Option<Vec<Spanned<toml::Table>>>,
+}
+
+/// A whole number, written as an integer or as a float with no fraction (`budget = 1e5`).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(untagged)]
+enum Count {
+    Integer(i64),
+    Float(f64),
+}
+
+impl Count {
+    fn whole(self) -> Option<i64> {
+        match self {
+            Count::Integer(i) => Some(i),
+            Count::Float(f) if f.fract() == 0.0 && f.abs() < 9.0e15 => Some(f as i64),
+            Count::Float(_) => None,
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -168,10 +186,10 @@ struct RawVehicle {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawObjective {
-    precision_points: Option<Spanned<i64>>,
+    precision_points: Option<Spanned<Count>>,
     penalty: Option<Spanned<f64>>,
     turns: Option<Spanned<Turns>>,
-    sweep_points: Option<Spanned<i64>>,
+    sweep_points: Option<Spanned<Count>>,
     min_transmission_deg: Option<Spanned<f64>>,
     fixed: Option<Spanned<BTreeMap<String, f64>>>,
 }
@@ -307,14 +325,7 @@ impl<'a> Context<'a> {
                 ),
             ));
         }
-        let seed = match raw.seed {
-            None => 2018,
-            Some(s) => {
-                let span = s.span();
-                u64::try_from(s.into_inner())
-                    .map_err(|_| self.error(span, "seed", "must be a non-negative integer"))?
-            }
-        };
+        let seed = self.count(raw.seed, "seed", 2018, 0)?;
         let replicates = self.count(raw.replicates, "replicates", 30, 1)?;
         let budget = self.count(raw.budget, "budget", 100_000, 1)?;
         let configurations = match raw.configurations {
@@ -346,19 +357,22 @@ impl<'a> Context<'a> {
     /// An integer field with a default and a minimum.
     fn count(
         &self,
-        value: Option<Spanned<i64>>,
+        value: Option<Spanned<Count>>,
         field: &str,
         default: u64,
         minimum: i64,
     ) -> Result<u64, ManifestError> {
-        match value {
-            None => Ok(default),
-            Some(v) if *v.get_ref() >= minimum => Ok(*v.get_ref() as u64),
-            Some(v) => Err(self.error(
-                v.span(),
+        let Some(value) = value else {
+            return Ok(default);
+        };
+        match value.get_ref().whole() {
+            Some(n) if n >= minimum => Ok(n as u64),
+            Some(n) => Err(self.error(
+                value.span(),
                 field,
-                format!("{} must be at least {minimum}", v.get_ref()),
+                format!("{n} must be at least {minimum}"),
             )),
+            None => Err(self.error(value.span(), field, "must be a whole number")),
         }
     }
 

@@ -90,13 +90,7 @@ fn settings<T: DeserializeOwned>(
             let message = e.message().trim().to_string();
             let key = backticked(&message)
                 .filter(|k| entry.settings.contains_key(k.as_str()))
-                .or_else(|| {
-                    entry
-                        .settings
-                        .keys()
-                        .find(|k| message.contains(k.as_str()))
-                        .cloned()
-                });
+                .or_else(|| failing_key::<T>(&entry.settings));
             match key {
                 Some(key) => ctx.key_error(
                     &entry.span,
@@ -117,6 +111,19 @@ fn settings<T: DeserializeOwned>(
         )
     })?;
     Ok(value)
+}
+
+/// The first key whose value alone fails to deserialize (settings default every other field), to
+/// locate a type error that serde reports without naming the key.
+fn failing_key<T: DeserializeOwned>(table: &toml::Table) -> Option<String> {
+    table.iter().find_map(|(key, value)| {
+        let mut single = toml::Table::new();
+        single.insert(key.clone(), value.clone());
+        toml::Value::Table(single)
+            .try_into::<T>()
+            .is_err()
+            .then(|| key.clone())
+    })
 }
 
 fn chain(
