@@ -264,8 +264,8 @@ impl<'a> Context<'a> {
         field: &str,
         message: impl Into<String>,
     ) -> ManifestError {
-        let text =
-            &self.source[table.start.min(self.source.len())..table.end.min(self.source.len())];
+        // The table's span may cover only its header: search from it to the next header.
+        let text = &self.source[table.start.min(self.source.len())..];
         let offset = find_key(text, key).map_or(table.start, |at| table.start + at);
         self.error(offset..offset, field, message)
     }
@@ -674,11 +674,14 @@ impl<'a> Context<'a> {
     }
 }
 
-/// Byte offset of `key = ...` at the start of a line of `text`.
+/// Byte offset of `key = ...` at the start of a line of `text`, before the next table header.
 fn find_key(text: &str, key: &str) -> Option<usize> {
     let mut offset = 0;
-    for line in text.split_inclusive('\n') {
+    for (i, line) in text.split_inclusive('\n').enumerate() {
         let trimmed = line.trim_start();
+        if i > 0 && trimmed.starts_with('[') {
+            return None;
+        }
         let indent = line.len() - trimmed.len();
         if let Some(rest) = trimmed.strip_prefix(key)
             && rest.trim_start().starts_with('=')
