@@ -1,10 +1,20 @@
-//! The paper's continuous genetic algorithm (§5, eqs. 18–27). PLACEHOLDER: implemented on its own
-//! branch; this stub only fixes the settings contract.
+//! The paper's continuous genetic algorithm (§5, eqs. 18–27).
+//!
+//! One generation: sort the population by cost, keep the best `N_sel = round(eta N)` (eq. 18),
+//! mate pairs of them by single-gene blend crossover (eqs. 19–25), put the children in place of
+//! the rows chosen by [`Replacement`], mutate `N_mut` random genes to uniform values in the bounds
+//! (eqs. 26–27) sparing the `elitism` best rows, and evaluate only the chromosomes that are new or
+//! changed. Every evaluation goes through the [`Evaluator`], which is checked before each one, so
+//! the budget is met exactly and an unevaluated chromosome never counts as a result.
 
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
 use super::{Evaluator, Solver, SolverOutput, StopReason};
+
+/// How many candidates (distinct chromosomes of the final population) a run hands on.
+const CANDIDATES: usize = 8;
 
 /// How many genes mutate per generation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
@@ -45,7 +55,7 @@ pub enum Replacement {
 pub struct GaSettings {
     /// `N`, the population size (at least 2).
     pub population: usize,
-    /// `eta`, the selection rate: `N_sel = round(eta N)` (eq. 18), in (0, 1].
+    /// `eta`, the selection rate: `N_sel = round(eta N)` (eq. 18), in (0, 1], with `N_sel >= 1`.
     pub selection: f64,
     /// `mu`, the mutation rate (eq. 26), in [0, 1].
     pub mutation: f64,
@@ -55,7 +65,7 @@ pub struct GaSettings {
     pub pairing: Pairing,
     /// Which rows children replace.
     pub replacement: Replacement,
-    /// Best chromosomes never mutated (the paper: 1).
+    /// Best chromosomes never mutated (the paper: 1), at most `population`.
     pub elitism: usize,
 }
 
@@ -82,7 +92,40 @@ impl GaSettings {
                 self.population
             ));
         }
+        if !(self.selection > 0.0 && self.selection <= 1.0) {
+            return Err(format!("selection: {} must lie in (0, 1]", self.selection));
+        }
+        if self.selected() == 0 {
+            return Err(format!(
+                "selection: {} keeps round({} * {}) = 0 chromosomes (eq. 18); at least 1 is needed",
+                self.selection, self.selection, self.population
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.mutation) {
+            return Err(format!("mutation: {} must lie in [0, 1]", self.mutation));
+        }
+        if self.elitism > self.population {
+            return Err(format!(
+                "elitism: {} must not exceed the population {}",
+                self.elitism, self.population
+            ));
+        }
         Ok(())
+    }
+
+    /// `N_sel = round(eta N)` (eq. 18), never more than `N`.
+    pub fn selected(&self) -> usize {
+        ((self.selection * self.population as f64).round() as usize).min(self.population)
+    }
+
+    /// Genes mutated per generation in a problem with `n_var` variables: `round(mu N)` (eq. 26)
+    /// or Haupt & Haupt's `ceil(mu (N - 1) N_var)`.
+    pub fn mutated_genes(&self, n_var: usize) -> usize {
+        let n = self.population as f64;
+        match self.mutation_rule {
+            MutationRule::Paper => (self.mutation * n).round() as usize,
+            MutationRule::Haupt => (self.mutation * (n - 1.0) * n_var as f64).ceil() as usize,
+        }
     }
 }
 
@@ -93,16 +136,189 @@ pub struct Ga {
     pub settings: GaSettings,
 }
 
+/// One row of the population.
+#[derive(Debug, Clone)]
+struct Chromosome {
+    genes: Vec<f64>,
+    /// `F` of `genes`; `+inf` when not evaluated (budget spent first), so it sorts last.
+    cost: f64,
+    /// True once `cost` was computed by the evaluator for the current `genes`.
+    evaluated: bool,
+}
+
+impl Chromosome {
+    fn new(genes: Vec<f64>) -> Chromosome {
+        Chromosome {
+            genes,
+            cost: f64::INFINITY,
+            evaluated: false,
+        }
+    }
+}
+
+/// Evaluates every row not evaluated yet, in row order, while the budget lasts; returns how many
+/// evaluations it made.
+fn evaluate_pending(population: &mut [Chromosome], evaluator: &mut Evaluator<'_>) -> u64 {
+    let mut made = 0;
+    for row in population.iter_mut().filter(|row| !row.evaluated) {
+        if evaluator.exhausted() {
+            break;
+        }
+        row.cost = evaluator.value(&row.genes);
+        row.evaluated = true;
+        made += 1;
+    }
+    made
+}
+
+impl Ga {
+    /// Draws the index of a parent among the `n_sel` selected rows (sorted best first).
+    ///
+    /// `Random`: uniform (the paper's "randomly crossed", §5.2). `RankWeighted`: rank `r`
+    /// (0-based) with probability `(n_sel - r) / (n_sel (n_sel + 1) / 2)`, Haupt & Haupt's rank
+    /// weighting.
+    fn draw_parent(&self, rng: &mut ChaCha8Rng, n_sel: usize) -> usize {
+        match self.settings.pairing {
+            Pairing::Random => rng.random_range(0..n_sel),
+            Pairing::RankWeighted => {
+                let total = n_sel * (n_sel + 1) / 2;
+                let mut ticket = rng.random_range(0..total);
+                for r in 0..n_sel {
+                    let weight = n_sel - r;
+                    if ticket < weight {
+                        return r;
+                    }
+                    ticket -= weight;
+                }
+                n_sel - 1
+            }
+        }
+    }
+
+    /// The father and mother of one mating: two different selected rows when `n_sel >= 2`
+    /// (a chromosome mated with itself only clones; the paper is silent, so the second parent is
+    /// redrawn until it differs), the single selected row twice otherwise.
+    fn draw_pair(&self, rng: &mut ChaCha8Rng, n_sel: usize) -> (usize, usize) {
+        let ma = self.draw_parent(rng, n_sel);
+        if n_sel < 2 {
+            return (ma, ma);
+        }
+        loop {
+            let da = self.draw_parent(rng, n_sel);
+            if da != ma {
+                return (ma, da);
+            }
+        }
+    }
+}
+
 impl Solver for Ga {
     fn solve(
         &self,
-        _evaluator: &mut Evaluator<'_>,
-        _rng: &mut ChaCha8Rng,
-        _starts: &[Vec<f64>],
+        evaluator: &mut Evaluator<'_>,
+        rng: &mut ChaCha8Rng,
+        starts: &[Vec<f64>],
     ) -> SolverOutput {
-        SolverOutput {
-            stop: StopReason::Converged,
-            candidates: Vec::new(),
+        let s = &self.settings;
+        let problem = evaluator.problem();
+        let n = s.population;
+        let n_var = problem.dimension();
+        let (lower, upper) = (problem.lower(), problem.upper());
+
+        // Initial population uniform in the bounds (eq. 27 with X_n uniform); the given starts,
+        // clamped into the bounds, take the first rows.
+        let mut population: Vec<Chromosome> = (0..n)
+            .map(|i| match starts.get(i) {
+                Some(start) => Chromosome::new(problem.clamp(start)),
+                None => Chromosome::new(problem.random_point(rng)),
+            })
+            .collect();
+        evaluate_pending(&mut population, evaluator);
+
+        let n_sel = s.selected();
+        let n_mut = s.mutated_genes(n_var);
+        let elite = s.elitism.min(n);
+        let mut stop = StopReason::Budget;
+        while !evaluator.exhausted() {
+            // Rank by cost (stable, so ties keep their order and the run is reproducible).
+            population.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+
+            // Children replace rows `first..n`: the discarded rows `N_sel..N` (Haupt & Haupt), or
+            // every row but the elite ones. The parents are the `N_sel` best of the sorted
+            // population, copied before any row is overwritten.
+            let first = match s.replacement {
+                Replacement::Discarded => n_sel,
+                Replacement::Generational => elite,
+            };
+            let parents: Vec<Vec<f64>> = population[..n_sel]
+                .iter()
+                .map(|row| row.genes.clone())
+                .collect();
+            let parent_costs: Vec<f64> = population[..n_sel].iter().map(|row| row.cost).collect();
+            let mut row = first;
+            while row < n {
+                let (ma, da) = self.draw_pair(rng, n_sel);
+                // Eq. 21: alpha = ceil(rand N_var), here 0-based.
+                let alpha = rng.random_range(0..n_var);
+                // Eqs. 22–23, tau uniform on [0, 1).
+                let tau: f64 = rng.random();
+                let (pm, pd) = (parents[ma][alpha], parents[da][alpha]);
+                let pn1 = pm - tau * (pm - pd);
+                let pn2 = pd + tau * (pm - pd);
+                // Eqs. 24–25: H1 is the father with gene alpha replaced, H2 the mother. A child
+                // equal to its parent keeps the parent's cost (not re-evaluated).
+                for (parent, gene) in [(ma, pn1), (da, pn2)] {
+                    if row >= n {
+                        break; // an odd number of rows to fill: the last H2 is dropped
+                    }
+                    let mut child = Chromosome::new(parents[parent].clone());
+                    if gene == child.genes[alpha] && parent_costs[parent].is_finite() {
+                        child.cost = parent_costs[parent];
+                        child.evaluated = true;
+                    } else {
+                        child.genes[alpha] = gene;
+                    }
+                    population[row] = child;
+                    row += 1;
+                }
+            }
+
+            // Eqs. 26–27: N_mut genes, each of a row drawn uniformly among all but the `elitism`
+            // best (rows are still in rank order there), set to a uniform value in its bounds.
+            // A row may be drawn more than once.
+            if elite < n {
+                for _ in 0..n_mut {
+                    let i = rng.random_range(elite..n);
+                    let j = rng.random_range(0..n_var);
+                    let u: f64 = rng.random();
+                    population[i].genes[j] = (upper[j] - lower[j]) * u + lower[j];
+                    population[i].evaluated = false;
+                    population[i].cost = f64::INFINITY;
+                }
+            }
+
+            // Only new or changed chromosomes cost evaluations.
+            if evaluate_pending(&mut population, evaluator) == 0 && !evaluator.exhausted() {
+                // Nothing changes from one generation to the next (e.g. eta = 1 with no
+                // mutation): the GA cannot progress.
+                stop = StopReason::Converged;
+                break;
+            }
         }
+
+        population.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+        let mut candidates: Vec<Vec<f64>> = Vec::new();
+        if let Some((_, best)) = evaluator.best() {
+            candidates.push(best.to_vec());
+        }
+        for row in population.iter().filter(|row| row.evaluated) {
+            if candidates.len() >= CANDIDATES {
+                break;
+            }
+            if !candidates.contains(&row.genes) {
+                candidates.push(row.genes.clone());
+            }
+        }
+        SolverOutput { stop, candidates }
     }
 }
