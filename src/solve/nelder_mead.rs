@@ -1,10 +1,30 @@
-//! argmin's Nelder–Mead with seeded restarts. PLACEHOLDER: implemented on its own branch; this
-//! stub only fixes the settings contract.
+//! argmin's Nelder–Mead with seeded restarts.
+//!
+//! Also home of the glue both argmin solvers share ([`Shared`], [`BoxCost`], [`Budgeted`]):
+//! argmin calls the cost function through `&self` and knows nothing of our budget, so the
+//! [`Evaluator`] sits in a `RefCell` reached by both the cost function and a wrapper solver whose
+//! termination test reads the evaluator's count.
+//!
+//! Budget: once the evaluator is spent, the cost function returns `+inf` *without* evaluating
+//! (argmin must get a number: a cost error would abort it and lose its state), and the wrapper
+//! stops argmin before its next iteration. So no evaluation is ever made beyond the budget (no
+//! overshoot at all), the points argmin scored `+inf` are never recorded, and the rest of the
+//! interrupted iteration does no work.
 
+use std::cell::RefCell;
+
+use argmin::core::{
+    CostFunction, Error, Executor, IterState, KV, Problem as ArgminProblem, Solver as ArgminSolver,
+    State, TerminationReason, TerminationStatus,
+};
+use argmin::solver::neldermead::NelderMead as ArgminNelderMead;
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
-use super::{Evaluator, Solver, SolverOutput, StopReason};
+use super::{Evaluator, Problem, Solver, SolverOutput, StopReason};
+
+/// How many candidates (best points of distinct restarts) a run hands on.
+const CANDIDATES: usize = 8;
 
 /// Settings of [`NelderMead`].
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -15,6 +35,11 @@ pub struct NelderMeadSettings {
     /// The simplex has collapsed (restart) when the standard deviation of its values falls below
     /// this, > 0.
     pub restart_tolerance: f64,
+    /// Weight of the quadratic penalty on the distance of a point to the box, the distance
+    /// measured in units of each variable's range (see [`BoxCost`]); finite and > 0. Default 1:
+    /// a point a whole range outside the box costs 1 more than its clamped image, far more than
+    /// any good design's `F` (~1e-5), so the simplex is pulled back into the box.
+    pub bound_penalty: f64,
 }
 
 impl Default for NelderMeadSettings {
@@ -22,6 +47,7 @@ impl Default for NelderMeadSettings {
         NelderMeadSettings {
             initial_step: 0.1,
             restart_tolerance: 1e-12,
+            bound_penalty: 1.0,
         }
     }
 }
@@ -29,6 +55,24 @@ impl Default for NelderMeadSettings {
 impl NelderMeadSettings {
     /// Checks every setting's range; the error names the field.
     pub fn validate(&self) -> Result<(), String> {
+        if !(self.initial_step > 0.0 && self.initial_step <= 1.0) {
+            return Err(format!(
+                "initial_step: {} must lie in (0, 1]",
+                self.initial_step
+            ));
+        }
+        if !(self.restart_tolerance > 0.0 && self.restart_tolerance.is_finite()) {
+            return Err(format!(
+                "restart_tolerance: {} must be finite and > 0",
+                self.restart_tolerance
+            ));
+        }
+        if !(self.bound_penalty > 0.0 && self.bound_penalty.is_finite()) {
+            return Err(format!(
+                "bound_penalty: {} must be finite and > 0",
+                self.bound_penalty
+            ));
+        }
         Ok(())
     }
 }
@@ -40,16 +84,188 @@ pub struct NelderMead {
     pub settings: NelderMeadSettings,
 }
 
+/// The evaluator and the best point of the current argmin run, shared by the cost function and
+/// the [`Budgeted`] wrapper.
+pub(super) struct Shared<'p> {
+    pub(super) evaluator: Evaluator<'p>,
+    /// The best `F` and (clamped, evaluated) point of the current argmin run.
+    pub(super) run_best: Option<(f64, Vec<f64>)>,
+}
+
+impl<'p> Shared<'p> {
+    pub(super) fn new(evaluator: Evaluator<'p>) -> RefCell<Shared<'p>> {
+        RefCell::new(Shared {
+            evaluator,
+            run_best: None,
+        })
+    }
+}
+
+/// The cost argmin minimizes, one rule for every start: `F` at the point clamped into the box
+/// plus `bound_penalty * sum_i ((z_i - clamp(z)_i) / (upper_i - lower_i))^2`. Inside the box it
+/// is `F` itself; outside it exceeds `F` at the clamped image, so every minimizer lies in the box
+/// and a simplex that steps out is pulled back. The evaluator only ever sees the clamped point
+/// (one evaluation per cost call).
+pub(super) struct BoxCost<'c, 'p> {
+    pub(super) shared: &'c RefCell<Shared<'p>>,
+    pub(super) bound_penalty: f64,
+}
+
+impl CostFunction for BoxCost<'_, '_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, z: &Vec<f64>) -> Result<f64, Error> {
+        let mut shared = self.shared.borrow_mut();
+        if shared.evaluator.exhausted() {
+            // Not evaluated, never recorded; argmin is stopped before its next iteration.
+            return Ok(f64::INFINITY);
+        }
+        let problem = shared.evaluator.problem();
+        let y = problem.clamp(z);
+        let distance2: f64 = z
+            .iter()
+            .zip(&y)
+            .zip(problem.lower().iter().zip(problem.upper()))
+            .map(|((zi, yi), (lo, hi))| ((zi - yi) / (hi - lo)).powi(2))
+            .sum();
+        let value = shared.evaluator.value(&y);
+        if shared
+            .run_best
+            .as_ref()
+            .is_none_or(|(best, _)| value < *best)
+        {
+            shared.run_best = Some((value, y));
+        }
+        Ok(value + self.bound_penalty * distance2)
+    }
+}
+
+/// An argmin solver that stops as soon as the shared evaluator's budget is spent; otherwise
+/// exactly the inner solver (its own stopping rules included).
+pub(super) struct Budgeted<'c, 'p, S> {
+    pub(super) inner: S,
+    pub(super) shared: &'c RefCell<Shared<'p>>,
+}
+
+impl<O, I: State, S: ArgminSolver<O, I>> ArgminSolver<O, I> for Budgeted<'_, '_, S> {
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+
+    fn init(&mut self, problem: &mut ArgminProblem<O>, state: I) -> Result<(I, Option<KV>), Error> {
+        self.inner.init(problem, state)
+    }
+
+    fn next_iter(
+        &mut self,
+        problem: &mut ArgminProblem<O>,
+        state: I,
+    ) -> Result<(I, Option<KV>), Error> {
+        self.inner.next_iter(problem, state)
+    }
+
+    fn terminate_internal(&mut self, state: &I) -> TerminationStatus {
+        if self.shared.borrow().evaluator.exhausted() {
+            return TerminationStatus::Terminated(TerminationReason::SolverExit(
+                "evaluation budget spent".into(),
+            ));
+        }
+        self.inner.terminate_internal(state)
+    }
+}
+
+/// The initial simplex: `start` and, per variable `i`, `start` moved by
+/// `initial_step * (upper_i - lower_i)` along axis `i`, towards the side of the box with more
+/// room and clamped into it (so each edge is at least `min(step, range / 2)` long).
+fn initial_simplex(problem: &Problem, start: &[f64], initial_step: f64) -> Vec<Vec<f64>> {
+    let (lower, upper) = (problem.lower(), problem.upper());
+    let mut simplex = vec![start.to_vec()];
+    for i in 0..start.len() {
+        let step = initial_step * (upper[i] - lower[i]);
+        let mut vertex = start.to_vec();
+        vertex[i] = if upper[i] - start[i] >= start[i] - lower[i] {
+            (start[i] + step).min(upper[i])
+        } else {
+            (start[i] - step).max(lower[i])
+        };
+        simplex.push(vertex);
+    }
+    simplex
+}
+
+/// Sorts `(F, point)` pairs best first and keeps up to [`CANDIDATES`] distinct points, `first`
+/// (the evaluator's best) ahead of them.
+pub(super) fn distinct_candidates(
+    first: Option<&[f64]>,
+    mut pool: Vec<(f64, Vec<f64>)>,
+) -> Vec<Vec<f64>> {
+    pool.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut candidates: Vec<Vec<f64>> = first.map(|z| vec![z.to_vec()]).unwrap_or_default();
+    for (_, z) in pool {
+        if candidates.len() >= CANDIDATES {
+            break;
+        }
+        if !candidates.contains(&z) {
+            candidates.push(z);
+        }
+    }
+    candidates
+}
+
 impl Solver for NelderMead {
+    /// Runs argmin's Nelder–Mead (default coefficients 1, 2, 0.5, 0.5) from `starts[0]` (clamped
+    /// into the box) or a seeded random point, and restarts when it terminates — its simplex
+    /// values' standard deviation below `restart_tolerance` — from the next start, then from
+    /// seeded random points, until the budget is spent. Candidates: the best point of each
+    /// restart, best first.
     fn solve(
         &self,
-        _evaluator: &mut Evaluator<'_>,
-        _rng: &mut ChaCha8Rng,
-        _starts: &[Vec<f64>],
+        evaluator: &mut Evaluator<'_>,
+        rng: &mut ChaCha8Rng,
+        starts: &[Vec<f64>],
     ) -> SolverOutput {
-        SolverOutput {
-            stop: StopReason::Converged,
-            candidates: Vec::new(),
+        let s = &self.settings;
+        let problem = evaluator.problem();
+        let shared = Shared::new(evaluator.clone());
+        let mut starts = starts.iter();
+        let mut restart_bests: Vec<(f64, Vec<f64>)> = Vec::new();
+        let mut stop = StopReason::Budget;
+        while !shared.borrow().evaluator.exhausted() {
+            let start = match starts.next() {
+                Some(start) => problem.clamp(start),
+                None => problem.random_point(rng),
+            };
+            let used_before = shared.borrow().evaluator.used();
+            let simplex = initial_simplex(problem, &start, s.initial_step);
+            let nm: ArgminNelderMead<Vec<f64>, f64> = ArgminNelderMead::new(simplex)
+                .with_sd_tolerance(s.restart_tolerance)
+                .expect("restart_tolerance validated > 0");
+            let cost = BoxCost {
+                shared: &shared,
+                bound_penalty: s.bound_penalty,
+            };
+            let solver = Budgeted {
+                inner: nm,
+                shared: &shared,
+            };
+            // The result matters only through the shared evaluator; an argmin error (none is
+            // expected: the cost never fails) just ends this restart.
+            let _ = Executor::new(cost, solver)
+                .configure(|state: IterState<Vec<f64>, (), (), (), (), f64>| state)
+                .run();
+            let mut shared_now = shared.borrow_mut();
+            if let Some(best) = shared_now.run_best.take() {
+                restart_bests.push(best);
+            }
+            if shared_now.evaluator.used() == used_before && !shared_now.evaluator.exhausted() {
+                // A restart that evaluates nothing would loop forever.
+                stop = StopReason::Converged;
+                break;
+            }
         }
+        *evaluator = shared.into_inner().evaluator;
+        let candidates = distinct_candidates(evaluator.best().map(|(_, z)| z), restart_bests);
+        SolverOutput { stop, candidates }
     }
 }
