@@ -1,0 +1,188 @@
+//! argmin's particle swarm, seeded: reproducibility, exact budgets, starts in the initial swarm,
+//! the anytime trace and settings validation.
+
+mod common;
+
+use std::collections::BTreeMap;
+
+use common::*;
+use steerbench::model::Configuration;
+use steerbench::solve::pso::{Pso, PsoSettings};
+use steerbench::solve::{Evaluator, Outcome, Problem, Solver, StopReason, run};
+
+fn paper_problem() -> Problem {
+    Problem::new(
+        paper_objective(Configuration::PAPER),
+        &LOWER,
+        &UPPER,
+        &BTreeMap::new(),
+    )
+}
+
+fn pso(settings: PsoSettings) -> Pso {
+    settings.validate().expect("valid settings");
+    Pso { settings }
+}
+
+fn run_pso(budget: u64, seed: u64) -> Outcome {
+    run(
+        &pso(PsoSettings::default()),
+        &paper_problem(),
+        budget,
+        &mut rng(seed),
+    )
+}
+
+fn bits(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+#[test]
+fn same_seed_gives_the_same_run_and_another_seed_another_design() {
+    let a = run_pso(3_000, 7);
+    let b = run_pso(3_000, 7);
+    assert_eq!(bits(&a.design), bits(&b.design));
+    assert_eq!(a.evaluations, b.evaluations);
+    assert_eq!(a.trace, b.trace);
+    let c = run_pso(3_000, 8);
+    assert_ne!(bits(&a.design), bits(&c.design));
+}
+
+#[test]
+fn budget_is_met_exactly_and_reported_exactly() {
+    let problem = paper_problem();
+    let solver = pso(PsoSettings::default());
+    // Inside the initial swarm (40), at an iteration's end, inside an iteration.
+    for budget in [1, 39, 80, 1_013, 20_011] {
+        let mut evaluator = Evaluator::new(&problem, budget);
+        let output = solver.solve(&mut evaluator, &mut rng(5), &[]);
+        assert_eq!(output.stop, StopReason::Budget);
+        assert_eq!(evaluator.used(), budget, "budget {budget}");
+        let outcome = run(&solver, &problem, budget, &mut rng(5));
+        assert_eq!(outcome.evaluations, budget);
+        let objective = problem.objective().value(&outcome.design);
+        assert_eq!(objective.to_bits(), outcome.objective.to_bits());
+        let (_, z) = evaluator.best().unwrap();
+        assert_eq!(output.candidates[0], z);
+        assert!(output.candidates.len() <= 8);
+        for (i, c) in output.candidates.iter().enumerate() {
+            assert!(problem.contains(c));
+            assert!(!output.candidates[..i].contains(c));
+        }
+    }
+}
+
+#[test]
+fn starts_join_the_initial_swarm() {
+    let problem = paper_problem();
+    let start = problem.free_part(&PUBLIC_DESIGN);
+    let mut outside = start.clone();
+    outside[4] = 14.0; // clamped to 13: the public design
+    let mut evaluator = Evaluator::new(&problem, 1);
+    pso(PsoSettings::default()).solve(&mut evaluator, &mut rng(0), &[outside.clone()]);
+    let (best, z) = evaluator.best().unwrap();
+    assert_eq!(z, start.as_slice());
+    assert!((best - 3.5879e-05).abs() < 1e-8, "{best}");
+    // A run seeded with the public design never does worse than it.
+    let mut evaluator = Evaluator::new(&problem, 2_000);
+    pso(PsoSettings::default()).solve(&mut evaluator, &mut rng(0), &[outside]);
+    assert!(evaluator.best().unwrap().0 <= best);
+}
+
+#[test]
+fn trace_starts_at_the_first_evaluation_and_decreases() {
+    let outcome = run_pso(5_000, 11);
+    let trace = &outcome.trace;
+    assert_eq!(trace[0].evaluations, 1);
+    for pair in trace.windows(2) {
+        assert!(pair[1].objective < pair[0].objective);
+        assert!(pair[1].evaluations > pair[0].evaluations);
+    }
+    assert_eq!(trace.last().unwrap().objective, outcome.objective);
+    assert!(outcome.objective < trace[0].objective / 10.0, "{trace:?}");
+    // The swarm keeps improving after its initial evaluation (argmin's iterations do work).
+    assert!(trace.last().unwrap().evaluations > 40);
+}
+
+#[test]
+fn validation_rejects_each_setting_at_its_edge() {
+    let ok = PsoSettings::default();
+    assert!(ok.validate().is_ok());
+    let bad = |s: PsoSettings, field: &str| {
+        let err = s.validate().expect_err(field);
+        assert!(err.starts_with(&format!("{field}: ")), "{err}");
+    };
+    bad(
+        PsoSettings {
+            particles: 1,
+            ..ok.clone()
+        },
+        "particles",
+    );
+    assert!(
+        PsoSettings {
+            particles: 2,
+            ..ok.clone()
+        }
+        .validate()
+        .is_ok()
+    );
+    for v in [-1e-12, f64::INFINITY, f64::NAN] {
+        bad(
+            PsoSettings {
+                inertia: v,
+                ..ok.clone()
+            },
+            "inertia",
+        );
+        bad(
+            PsoSettings {
+                cognitive: v,
+                ..ok.clone()
+            },
+            "cognitive",
+        );
+        bad(
+            PsoSettings {
+                social: v,
+                ..ok.clone()
+            },
+            "social",
+        );
+    }
+    assert!(
+        PsoSettings {
+            inertia: 0.0,
+            cognitive: 0.0,
+            social: 0.0,
+            ..ok.clone()
+        }
+        .validate()
+        .is_ok()
+    );
+}
+
+/// `cargo test --release --test pso -- --ignored --nocapture`: 10 seeds at 1e5.
+#[test]
+#[ignore]
+fn measure_ten_seeds_at_the_paper_budget() {
+    let problem = paper_problem();
+    for seed in 0..10 {
+        let t = std::time::Instant::now();
+        let outcome = run(
+            &pso(PsoSettings::default()),
+            &problem,
+            100_000,
+            &mut rng(seed),
+        );
+        let m = steerbench::model::metrics::evaluate(problem.objective(), &outcome.design, 401);
+        println!(
+            "seed {seed}: F = {:.4e}, max_err = {:.4} deg, {}, last improvement at {}, {:.1} ms",
+            outcome.objective,
+            m.max_err_deg,
+            m.status.as_str(),
+            outcome.trace.last().unwrap().evaluations,
+            t.elapsed().as_secs_f64() * 1e3
+        );
+    }
+}
