@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use common::*;
-use steerbench::model::{Configuration, Objective, metrics};
+use steerbench::model::{Configuration, metrics};
 use steerbench::solve::ga::{Ga, GaSettings, MutationRule, Pairing, Replacement};
 use steerbench::solve::{Evaluator, Outcome, Problem, Solver, StopReason, run};
 
@@ -226,6 +226,40 @@ fn validation_rejects_each_setting_at_its_edge() {
 }
 
 #[test]
+fn every_setting_changes_the_run() {
+    // Same seed, one setting changed at a time: each is wired in (a different design), and each
+    // variant still meets the budget exactly and improves on its first evaluation.
+    let base = run_ga(GaSettings::default(), 2_000, 4);
+    let variants = [
+        GaSettings {
+            pairing: Pairing::RankWeighted,
+            ..GaSettings::default()
+        },
+        GaSettings {
+            replacement: Replacement::Generational,
+            ..GaSettings::default()
+        },
+        GaSettings {
+            mutation_rule: MutationRule::Haupt,
+            ..GaSettings::default()
+        },
+        GaSettings {
+            elitism: 0,
+            ..GaSettings::default()
+        },
+    ];
+    for settings in variants {
+        let outcome = run_ga(settings.clone(), 2_000, 4);
+        assert_ne!(bits(&outcome.design), bits(&base.design), "{settings:?}");
+        assert_eq!(outcome.evaluations, 2_000);
+        assert!(
+            outcome.objective < outcome.trace[0].objective,
+            "{settings:?}"
+        );
+    }
+}
+
+#[test]
 fn mutation_rules_count_genes() {
     let paper = GaSettings::default();
     assert_eq!(paper.selected(), 70);
@@ -236,10 +270,6 @@ fn mutation_rules_count_genes() {
     };
     // ceil(0.6 * 99 * 6) = ceil(356.4)
     assert_eq!(haupt.mutated_genes(6), 357);
-}
-
-fn max_err(objective: &Objective, outcome: &Outcome) -> f64 {
-    metrics::evaluate(objective, &outcome.design, 401).max_err_deg
 }
 
 #[test]
@@ -258,10 +288,13 @@ fn paper_budget_reaches_the_papers_accuracy() {
                 "seed {seed}: {}",
                 outcome.objective
             );
-            max_err(problem.objective(), &outcome)
+            let m = metrics::evaluate(problem.objective(), &outcome.design, 401);
+            assert_eq!(m.status.as_str(), "ok", "seed {seed}");
+            m.max_err_deg
         })
         .collect();
     errors.sort_by(f64::total_cmp);
+    // The paper's 0.9 degrees; 30 seeds in release give a median of about 0.37.
     assert!(errors[1] <= 0.9, "{errors:?}");
 }
 

@@ -6,6 +6,23 @@
 //! (eqs. 26–27) sparing the `elitism` best rows, and evaluate only the chromosomes that are new or
 //! changed. Every evaluation goes through the [`Evaluator`], which is checked before each one, so
 //! the budget is met exactly and an unevaluated chromosome never counts as a result.
+//!
+//! Choices the paper leaves open (its §5 and Fig. 4 fix only eqs. 18–27):
+//! - initial population: `N` chromosomes uniform in the bounds (eq. 27 with `X_n` uniform on
+//!   [0, 1) applied to every gene); given `starts`, clamped into the box, take the first rows;
+//! - ranking: a stable sort by `F`, so ties keep their row order;
+//! - pairing (eqs. 19–20, "randomly crossed"): [`Pairing`], the two parents of a mating always
+//!   different rows when `N_sel >= 2`;
+//! - eq. 21 draws `alpha` 1-based; here `alpha` is uniform on `0..N_var`; `tau` of eqs. 22–23 is
+//!   uniform on [0, 1);
+//! - which rows the children (eqs. 24–25) take: [`Replacement`]; each mating gives two children,
+//!   and when an odd number of rows is to be filled the last `H2` is dropped;
+//! - mutation (eqs. 26–27): [`MutationRule`] sets how many genes; each picks a row uniformly
+//!   among all but the `elitism` best (it may pick a row twice) and a gene uniformly;
+//! - evaluation: only children and mutated rows are evaluated, in row order; a child equal to
+//!   its parent (gene `alpha` unchanged, `P_ma = P_da`) keeps the parent's cost. If a generation
+//!   changes nothing (e.g. `eta = 1` and no mutation) the GA stops with
+//!   [`StopReason::Converged`].
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;

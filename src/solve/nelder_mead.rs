@@ -1,6 +1,6 @@
 //! argmin's Nelder–Mead with seeded restarts.
 //!
-//! Also home of the glue both argmin solvers share ([`Shared`], [`BoxCost`], [`Budgeted`]):
+//! Also home of the glue both argmin solvers share (`Shared`, `BoxCost`, `Budgeted`):
 //! argmin calls the cost function through `&self` and knows nothing of our budget, so the
 //! [`Evaluator`] sits in a `RefCell` reached by both the cost function and a wrapper solver whose
 //! termination test reads the evaluator's count.
@@ -36,7 +36,7 @@ pub struct NelderMeadSettings {
     /// this, > 0.
     pub restart_tolerance: f64,
     /// Weight of the quadratic penalty on the distance of a point to the box, the distance
-    /// measured in units of each variable's range (see [`BoxCost`]); finite and > 0. Default 1:
+    /// measured in units of each variable's range (see `BoxCost`); finite and > 0. Default 1:
     /// a point a whole range outside the box costs 1 more than its clamped image, far more than
     /// any good design's `F` (~1e-5), so the simplex is pulled back into the box.
     pub bound_penalty: f64,
