@@ -6,4 +6,5 @@
 
 pub mod experiment;
 pub mod model;
+pub mod report;
 pub mod solve;

@@ -1,0 +1,445 @@
+//! Hand-written statistics for comparing solvers: rank tests, Holm's correction, the
+//! Vargha–Delaney effect size, order statistics with a seeded bootstrap, and COCO's ERT.
+//!
+//! Everything here is deterministic: no hashing, no OS randomness, ties broken by value or by
+//! input order. Each function states its formula and where it comes from, so that a reader can
+//! check a number in `summary.md` by hand.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Seed of the bootstrap generator (a `ChaCha8Rng`): fixed so a report regenerates byte for byte.
+pub const BOOTSTRAP_SEED: u64 = 2018;
+
+/// Bootstrap resamples for [`bootstrap_median_ci`].
+pub const BOOTSTRAP_RESAMPLES: usize = 10_000;
+
+/// Largest number of nonzero differences for which [`wilcoxon_signed_rank`] computes the exact
+/// null distribution (when there are no ties and no zero differences), as R's `wilcox.test` does
+/// below 50.
+pub const WILCOXON_EXACT_MAX_N: usize = 50;
+
+/// The complementary error function `erfc(x) = 2/sqrt(pi) int_x^inf exp(-t^2) dt`, to about
+/// 1e-15 relative accuracy.
+///
+/// For `|x| < 2` the everywhere-positive series
+/// `erf(x) = 2/sqrt(pi) exp(-x^2) sum_n 2^n x^(2n+1) / (1*3*...*(2n+1))` (Abramowitz & Stegun
+/// 7.1.6); for `x >= 2` Laplace's continued fraction
+/// `erfc(x) = exp(-x^2)/sqrt(pi) * 1/(x + (1/2)/(x + 1/(x + (3/2)/(x + ...))))` (A&S 7.1.14),
+/// evaluated backwards from a fixed depth; `erfc(-x) = 2 - erfc(x)`.
+pub fn erfc(x: f64) -> f64 {
+    if x.is_nan() {
+        return f64::NAN;
+    }
+    if x < 0.0 {
+        return 2.0 - erfc(-x);
+    }
+    if x < 2.0 {
+        let x2 = x * x;
+        let mut term = x;
+        let mut sum = x;
+        let mut n = 0.0;
+        while term > 1e-17 * sum {
+            n += 1.0;
+            term *= 2.0 * x2 / (2.0 * n + 1.0);
+            sum += term;
+        }
+        let erf = 2.0 / std::f64::consts::PI.sqrt() * (-x2).exp() * sum;
+        return 1.0 - erf;
+    }
+    if x > 27.0 {
+        return 0.0;
+    }
+    let mut fraction = x;
+    for k in (1..=200).rev() {
+        fraction = x + (k as f64 / 2.0) / fraction;
+    }
+    (-x * x).exp() / (std::f64::consts::PI.sqrt() * fraction)
+}
+
+/// Upper tail of the standard normal distribution, `Q(z) = 1 - Phi(z) = erfc(z / sqrt 2) / 2`.
+pub fn normal_sf(z: f64) -> f64 {
+    0.5 * erfc(z / std::f64::consts::SQRT_2)
+}
+
+/// Two-sided normal p-value `2 Q(|z|)`, capped at 1.
+fn two_sided(z: f64) -> f64 {
+    (2.0 * normal_sf(z.abs())).min(1.0)
+}
+
+/// Midranks (1-based, ties get the average of the ranks they span) of `values`, and the tie
+/// term `sum_g (t_g^3 - t_g)` over groups of `t_g` equal values, used by both rank tests.
+pub fn midranks(values: &[f64]) -> (Vec<f64>, f64) {
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|&i, &j| values[i].total_cmp(&values[j]).then(i.cmp(&j)));
+    let mut ranks = vec![0.0; values.len()];
+    let mut ties = 0.0;
+    let mut start = 0;
+    while start < order.len() {
+        let mut end = start + 1;
+        while end < order.len() && values[order[end]] == values[order[start]] {
+            end += 1;
+        }
+        // Positions start..end (0-based) hold ranks start+1..=end; their mean is (start+1+end)/2.
+        let rank = (start + 1 + end) as f64 / 2.0;
+        for &k in &order[start..end] {
+            ranks[k] = rank;
+        }
+        let t = (end - start) as f64;
+        ties += t * t * t - t;
+        start = end;
+    }
+    (ranks, ties)
+}
+
+/// The result of [`wilcoxon_signed_rank`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wilcoxon {
+    /// `V = W+`, the sum of the ranks of the positive differences `x - y` (R's `V`).
+    pub w_plus: f64,
+    /// `W- = n(n+1)/2 - W+`.
+    pub w_minus: f64,
+    /// `W = min(W+, W-)` (scipy's two-sided statistic).
+    pub statistic: f64,
+    /// Number of nonzero differences used.
+    pub n: usize,
+    /// Number of zero differences dropped.
+    pub zeros: usize,
+    /// Normal score with tie and continuity corrections (0 when the variance is 0).
+    pub z: f64,
+    /// Two-sided p-value of the normal approximation.
+    pub p_normal: f64,
+    /// Two-sided exact p-value, when computed (no ties, no zeros, `n <=` [`WILCOXON_EXACT_MAX_N`]).
+    pub p_exact: Option<f64>,
+    /// The p-value reported: the exact one when available, else the normal one.
+    pub p: f64,
+}
+
+/// Wilcoxon signed-rank test of paired samples `x[i]`, `y[i]`, two-sided (Wilcoxon 1945;
+/// Hollander & Wolfe, *Nonparametric Statistical Methods*, 2nd ed., §3.1).
+///
+/// `d_i = x_i - y_i`; zero differences are dropped (Wilcoxon's convention, scipy's
+/// `zero_method = "wilcox"`, R's default), leaving `n`. The `|d_i|` get midranks `r_i`;
+/// `W+ = sum_{d_i > 0} r_i`. Under H0, `E[W+] = n(n+1)/4` and, with ties,
+/// `Var[W+] = n(n+1)(2n+1)/24 - sum_g (t_g^3 - t_g)/48`.
+/// `z = (W+ - E - 0.5 sgn(W+ - E)) / sqrt(Var)` (continuity correction, never past 0), and
+/// `p = 2 Q(|z|)`. When there are no ties and no zeros and `n <= 50` the exact null distribution of
+/// `W+` (every sign pattern equally likely; counted by dynamic programming over subsets of
+/// `1..=n`) gives `p = min(1, 2 min(P(W+ <= w), P(W+ >= w)))`, which is reported instead.
+///
+/// Returns `None` when the slices differ in length or are empty.
+pub fn wilcoxon_signed_rank(x: &[f64], y: &[f64]) -> Option<Wilcoxon> {
+    if x.len() != y.len() || x.is_empty() {
+        return None;
+    }
+    let differences: Vec<f64> = x.iter().zip(y).map(|(a, b)| a - b).collect();
+    let nonzero: Vec<f64> = differences.iter().copied().filter(|d| *d != 0.0).collect();
+    let zeros = differences.len() - nonzero.len();
+    let n = nonzero.len();
+    let magnitudes: Vec<f64> = nonzero.iter().map(|d| d.abs()).collect();
+    let (ranks, ties) = midranks(&magnitudes);
+    let w_plus: f64 = nonzero
+        .iter()
+        .zip(&ranks)
+        .filter(|(d, _)| **d > 0.0)
+        .map(|(_, r)| r)
+        .sum();
+    let nf = n as f64;
+    let total = nf * (nf + 1.0) / 2.0;
+    let w_minus = total - w_plus;
+    let mean = nf * (nf + 1.0) / 4.0;
+    let variance = nf * (nf + 1.0) * (2.0 * nf + 1.0) / 24.0 - ties / 48.0;
+    let z = continuity_z(w_plus, mean, variance);
+    let p_normal = if variance > 0.0 { two_sided(z) } else { 1.0 };
+    let p_exact = (ties == 0.0 && zeros == 0 && n > 0 && n <= WILCOXON_EXACT_MAX_N)
+        .then(|| signed_rank_exact_p(n, w_plus.round() as usize));
+    Some(Wilcoxon {
+        w_plus,
+        w_minus,
+        statistic: w_plus.min(w_minus),
+        n,
+        zeros,
+        z,
+        p_normal,
+        p_exact,
+        p: p_exact.unwrap_or(p_normal),
+    })
+}
+
+/// `(s - mean - 0.5 sgn(s - mean)) / sqrt(variance)`, the correction stopping at 0; 0 when the
+/// variance is 0.
+fn continuity_z(statistic: f64, mean: f64, variance: f64) -> f64 {
+    if variance <= 0.0 {
+        return 0.0;
+    }
+    let deviation = statistic - mean;
+    let corrected = deviation.signum() * (deviation.abs() - 0.5).max(0.0);
+    corrected / variance.sqrt()
+}
+
+/// Two-sided exact p-value of the signed-rank statistic `w` for `n` untied nonzero differences:
+/// `counts[s]` = number of subsets of `{1..n}` summing to `s` (each of the `2^n` sign patterns
+/// has probability `2^-n`), `p = min(1, 2 min(P(W+ <= w), P(W+ >= w)))`.
+pub fn signed_rank_exact_p(n: usize, w: usize) -> f64 {
+    let max = n * (n + 1) / 2;
+    let mut counts = vec![0.0f64; max + 1];
+    counts[0] = 1.0;
+    for k in 1..=n {
+        for s in (k..=max).rev() {
+            counts[s] += counts[s - k];
+        }
+    }
+    let all = 2f64.powi(n as i32);
+    let w = w.min(max);
+    let lower: f64 = counts[..=w].iter().sum::<f64>() / all;
+    let upper: f64 = counts[w..].iter().sum::<f64>() / all;
+    (2.0 * lower.min(upper)).min(1.0)
+}
+
+/// The result of [`mann_whitney_u`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MannWhitney {
+    /// `U1 = R1 - n1(n1+1)/2`: the number of pairs with `x > y`, ties counting half (scipy's
+    /// statistic for the first sample).
+    pub u1: f64,
+    /// `U2 = n1 n2 - U1`.
+    pub u2: f64,
+    /// Sizes of the two samples.
+    pub n1: usize,
+    /// Size of the second sample.
+    pub n2: usize,
+    /// Normal score with tie and continuity corrections (0 when the variance is 0).
+    pub z: f64,
+    /// Two-sided asymptotic p-value.
+    pub p: f64,
+}
+
+/// Mann–Whitney U test (Wilcoxon rank-sum), two-sided, asymptotic (Mann & Whitney 1947;
+/// Hollander & Wolfe §4.1; scipy's `mannwhitneyu(method="asymptotic", use_continuity=True)`).
+///
+/// Pool both samples and give midranks; `R1` = sum of the ranks of `x`; `U1 = R1 - n1(n1+1)/2`.
+/// Under H0, `E[U1] = n1 n2 / 2` and, with `N = n1 + n2` and tie groups `t_g`,
+/// `Var[U1] = n1 n2 / 12 * ((N + 1) - sum_g (t_g^3 - t_g) / (N (N - 1)))`.
+/// `z = (U1 - E - 0.5 sgn(U1 - E)) / sqrt(Var)`, `p = 2 Q(|z|)` capped at 1 (the test is
+/// symmetric in its samples). No exact p-value is offered.
+///
+/// Returns `None` when either sample is empty.
+pub fn mann_whitney_u(x: &[f64], y: &[f64]) -> Option<MannWhitney> {
+    if x.is_empty() || y.is_empty() {
+        return None;
+    }
+    let pooled: Vec<f64> = x.iter().chain(y).copied().collect();
+    let (ranks, ties) = midranks(&pooled);
+    let (n1, n2) = (x.len() as f64, y.len() as f64);
+    let r1: f64 = ranks[..x.len()].iter().sum();
+    let u1 = r1 - n1 * (n1 + 1.0) / 2.0;
+    let total = n1 + n2;
+    let mean = n1 * n2 / 2.0;
+    let variance = if total > 1.0 {
+        n1 * n2 / 12.0 * ((total + 1.0) - ties / (total * (total - 1.0)))
+    } else {
+        0.0
+    };
+    let z = continuity_z(u1, mean, variance);
+    let p = if variance > 0.0 { two_sided(z) } else { 1.0 };
+    Some(MannWhitney {
+        u1,
+        u2: n1 * n2 - u1,
+        n1: x.len(),
+        n2: y.len(),
+        z,
+        p,
+    })
+}
+
+/// Holm's step-down adjusted p-values (Holm 1979, "A simple sequentially rejective multiple test
+/// procedure", Scand. J. Statist. 6:65–70), in the input order.
+///
+/// With `p_(1) <= ... <= p_(m)` sorted ascending (ties kept in input order),
+/// `p~_(i) = max_{j <= i} min(1, (m - j + 1) p_(j))`: monotone in the sorted order, capped at 1.
+/// Rejecting where `p~ <= alpha` controls the family-wise error rate at `alpha`.
+pub fn holm(p: &[f64]) -> Vec<f64> {
+    let m = p.len();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&i, &j| p[i].total_cmp(&p[j]).then(i.cmp(&j)));
+    let mut adjusted = vec![0.0; m];
+    let mut running: f64 = 0.0;
+    for (rank, &i) in order.iter().enumerate() {
+        let scaled = ((m - rank) as f64 * p[i]).min(1.0);
+        running = running.max(scaled);
+        adjusted[i] = running;
+    }
+    adjusted
+}
+
+/// Vargha–Delaney `A12` for "lower is better": the probability that a run of `x` beats a run of
+/// `y`, `A12 = P(X < Y) + 0.5 P(X = Y)`, counted over all `n1 n2` pairs (Vargha & Delaney 2000,
+/// J. Educ. Behav. Stat. 25:101–132, with the inequality turned so that small values win).
+///
+/// `A12 > 0.5` means `x` tends to be lower (better) than `y`; `0.5` is no difference. `None` when a
+/// sample is empty.
+pub fn a12_lower_better(x: &[f64], y: &[f64]) -> Option<f64> {
+    if x.is_empty() || y.is_empty() {
+        return None;
+    }
+    let mut wins = 0.0;
+    for a in x {
+        for b in y {
+            if a < b {
+                wins += 1.0;
+            } else if a == b {
+                wins += 0.5;
+            }
+        }
+    }
+    Some(wins / (x.len() * y.len()) as f64)
+}
+
+/// Magnitude of an `A12` (Vargha & Delaney 2000), symmetric around 0.5: with
+/// `m = max(A, 1 - A)` (rounded to 9 decimals so that `A` and `1 - A` always agree),
+/// `negligible` if `m < 0.56`, `small` if `m < 0.64`, `medium` if `m < 0.71`, else `large`.
+pub fn a12_magnitude(a12: f64) -> &'static str {
+    let m = (a12.max(1.0 - a12) * 1e9).round() / 1e9;
+    if m < 0.56 {
+        "negligible"
+    } else if m < 0.64 {
+        "small"
+    } else if m < 0.71 {
+        "medium"
+    } else {
+        "large"
+    }
+}
+
+/// Sample quantile of `sorted` (ascending, non-empty) at probability `p`, Hyndman & Fan (1996)
+/// type 7 (R's and numpy's default): `h = (n - 1) p`,
+/// `Q(p) = x_(floor h) + (h - floor h)(x_(floor h + 1) - x_(floor h))`, 0-based. `NaN` when empty.
+pub fn quantile_sorted(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let h = (sorted.len() - 1) as f64 * p.clamp(0.0, 1.0);
+    let lo = h.floor() as usize;
+    let hi = (lo + 1).min(sorted.len() - 1);
+    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
+/// `values` sorted ascending by `total_cmp`.
+pub fn sorted(values: &[f64]) -> Vec<f64> {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+/// Median (type 7 at 0.5, the usual midpoint median).
+pub fn median(values: &[f64]) -> f64 {
+    quantile_sorted(&sorted(values), 0.5)
+}
+
+/// Order statistics of a sample: min, type-7 quartiles, median, max.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Summary {
+    /// Sample size.
+    pub n: usize,
+    /// Smallest value.
+    pub min: f64,
+    /// First quartile (type 7).
+    pub q1: f64,
+    /// Median.
+    pub median: f64,
+    /// Third quartile (type 7).
+    pub q3: f64,
+    /// Largest value.
+    pub max: f64,
+}
+
+impl Summary {
+    /// The order statistics of `values` (all `NaN` when empty).
+    pub fn of(values: &[f64]) -> Summary {
+        let s = sorted(values);
+        Summary {
+            n: s.len(),
+            min: s.first().copied().unwrap_or(f64::NAN),
+            q1: quantile_sorted(&s, 0.25),
+            median: quantile_sorted(&s, 0.5),
+            q3: quantile_sorted(&s, 0.75),
+            max: s.last().copied().unwrap_or(f64::NAN),
+        }
+    }
+
+    /// Interquartile range `Q3 - Q1`.
+    pub fn iqr(&self) -> f64 {
+        self.q3 - self.q1
+    }
+}
+
+/// Percentile bootstrap 95 % confidence interval of the median (Efron & Tibshirani 1993,
+/// *An Introduction to the Bootstrap*, §13.3): [`BOOTSTRAP_RESAMPLES`] resamples of size `n` drawn
+/// with replacement by a `ChaCha8Rng` seeded with [`BOOTSTRAP_SEED`] (the same seed for every
+/// sample, so one interval does not depend on which others were computed); the interval is the
+/// type-7 2.5 % and 97.5 % quantiles of the resampled medians. `(NaN, NaN)` when empty.
+pub fn bootstrap_median_ci(values: &[f64]) -> (f64, f64) {
+    bootstrap_median_ci_with(values, BOOTSTRAP_RESAMPLES, BOOTSTRAP_SEED)
+}
+
+/// [`bootstrap_median_ci`] with an explicit number of resamples and seed.
+pub fn bootstrap_median_ci_with(values: &[f64], resamples: usize, seed: u64) -> (f64, f64) {
+    if values.is_empty() || resamples == 0 {
+        return (f64::NAN, f64::NAN);
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let n = values.len();
+    let mut sample = vec![0.0; n];
+    let mut medians = Vec::with_capacity(resamples);
+    for _ in 0..resamples {
+        for slot in sample.iter_mut() {
+            *slot = values[rng.random_range(0..n)];
+        }
+        sample.sort_by(f64::total_cmp);
+        medians.push(quantile_sorted(&sample, 0.5));
+    }
+    medians.sort_by(f64::total_cmp);
+    (
+        quantile_sorted(&medians, 0.025),
+        quantile_sorted(&medians, 0.975),
+    )
+}
+
+/// One run as the expected running time sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Attempt {
+    /// Evaluations used when the target was first reached, or `None` if it never was.
+    pub hit: Option<u64>,
+    /// Evaluations the run used in all.
+    pub evaluations: u64,
+}
+
+/// Expected running time (ERT, COCO's "average running time" aRT; Hansen et al., "COCO: performance
+/// assessment", arXiv:1605.03560, §5; Price 1997): the evaluations of all runs until they hit the
+/// target (successful runs) or stopped (unsuccessful runs), summed, over the number of successes:
+/// `ERT = (sum_{succ} hit_i + sum_{fail} evaluations_i) / #succ`; `+inf` with no success.
+pub fn ert(attempts: &[Attempt]) -> f64 {
+    let successes = attempts.iter().filter(|a| a.hit.is_some()).count();
+    if successes == 0 {
+        return f64::INFINITY;
+    }
+    let spent: u64 = attempts
+        .iter()
+        .map(|a| a.hit.unwrap_or(a.evaluations))
+        .sum();
+    spent as f64 / successes as f64
+}
+
+/// Fraction of `(run, target)` pairs hit within `budget` evaluations: one point of COCO's
+/// empirical cumulative distribution of runtimes (Hansen et al. 2016, §6). `hits` lists, for
+/// every pair, its hitting time or `None`.
+pub fn ecdf_at(hits: &[Option<u64>], budget: f64) -> f64 {
+    if hits.is_empty() {
+        return 0.0;
+    }
+    let reached = hits
+        .iter()
+        .filter(|h| h.is_some_and(|e| e as f64 <= budget))
+        .count();
+    reached as f64 / hits.len() as f64
+}
