@@ -138,12 +138,14 @@ pub fn wilcoxon_signed_rank(x: &[f64], y: &[f64]) -> Option<Wilcoxon> {
     let n = nonzero.len();
     let magnitudes: Vec<f64> = nonzero.iter().map(|d| d.abs()).collect();
     let (ranks, ties) = midranks(&magnitudes);
+    // `+ 0.0` turns the `-0.0` of an empty float sum into `0`.
     let w_plus: f64 = nonzero
         .iter()
         .zip(&ranks)
         .filter(|(d, _)| **d > 0.0)
         .map(|(_, r)| r)
-        .sum();
+        .sum::<f64>()
+        + 0.0;
     let nf = n as f64;
     let total = nf * (nf + 1.0) / 2.0;
     let w_minus = total - w_plus;
@@ -231,7 +233,7 @@ pub fn mann_whitney_u(x: &[f64], y: &[f64]) -> Option<MannWhitney> {
     let pooled: Vec<f64> = x.iter().chain(y).copied().collect();
     let (ranks, ties) = midranks(&pooled);
     let (n1, n2) = (x.len() as f64, y.len() as f64);
-    let r1: f64 = ranks[..x.len()].iter().sum();
+    let r1: f64 = ranks[..x.len()].iter().sum::<f64>() + 0.0;
     let u1 = r1 - n1 * (n1 + 1.0) / 2.0;
     let total = n1 + n2;
     let mean = n1 * n2 / 2.0;

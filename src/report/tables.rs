@@ -41,6 +41,7 @@ pub fn sig(x: f64, digits: usize) -> String {
 
 /// A rank statistic (a multiple of 1/2): an integer, or one decimal.
 pub fn half(x: f64) -> String {
+    let x = x + 0.0;
     if x.fract() == 0.0 {
         format!("{x:.0}")
     } else {

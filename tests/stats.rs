@@ -1,0 +1,221 @@
+//! The report's statistics against textbook and scipy values (scipy 1.17.1: `wilcoxon`,
+//! `mannwhitneyu`, `special.erfc`, `numpy.quantile`).
+
+use steerbench::report::stats::{
+    Attempt, Summary, a12_lower_better, a12_magnitude, bootstrap_median_ci,
+    bootstrap_median_ci_with, ecdf_at, erfc, ert, holm, mann_whitney_u, median, quantile_sorted,
+    signed_rank_exact_p, wilcoxon_signed_rank,
+};
+
+fn close(actual: f64, expected: f64, tolerance: f64) {
+    assert!(
+        (actual - expected).abs() <= tolerance * expected.abs().max(1e-300),
+        "{actual} vs {expected}"
+    );
+}
+
+#[test]
+fn erfc_matches_scipy() {
+    for (x, expected) in [
+        (0.5, 0.4795001221869535),
+        (1.9, 0.007209570764742531),
+        (2.0, 0.004677734981047266),
+        (3.0, 2.2090496998585445e-05),
+        (6.0, 2.1519736712498913e-17),
+        (-1.0, 1.8427007929497148),
+    ] {
+        close(erfc(x), expected, 1e-13);
+    }
+    assert_eq!(erfc(0.0), 1.0);
+}
+
+#[test]
+fn wilcoxon_darwin_zea_mays_scipy_docs_example() {
+    // Fisher's (Darwin's) cross- vs self-fertilised Zea mays height differences, the example of
+    // scipy.stats.wilcoxon: W = min(W+, W-) = 24, exact two-sided p = 0.041259765625; normal
+    // approximation with continuity correction p = 0.043772323763041174, |z| = 2.01626451157708.
+    let d = [
+        6.0, 8.0, 14.0, 16.0, 23.0, 24.0, 28.0, 29.0, 41.0, -48.0, 49.0, 56.0, 60.0, -67.0, 75.0,
+    ];
+    let zero = [0.0; 15];
+    let w = wilcoxon_signed_rank(&d, &zero).unwrap();
+    assert_eq!(w.n, 15);
+    assert_eq!(w.statistic, 24.0);
+    assert_eq!(w.w_plus, 96.0);
+    close(w.p_exact.unwrap(), 0.041259765625, 1e-12);
+    close(w.p, 0.041259765625, 1e-12);
+    close(w.p_normal, 0.043772323763041174, 1e-10);
+    close(w.z, 2.01626451157708, 1e-10);
+}
+
+#[test]
+fn wilcoxon_hollander_wolfe_depression_example() {
+    // Hollander & Wolfe (1973, p. 29), R's `wilcox.test(x, y, paired = TRUE)` example:
+    // V = 40, exact p = 0.03906 (= 10/256); normal approximation p = 0.04401098401295143.
+    let x = [1.83, 0.50, 1.62, 2.48, 1.68, 1.88, 1.55, 3.06, 1.30];
+    let y = [0.878, 0.647, 0.598, 2.05, 1.06, 1.29, 1.06, 3.14, 1.29];
+    let w = wilcoxon_signed_rank(&x, &y).unwrap();
+    assert_eq!(w.w_plus, 40.0);
+    assert_eq!(w.statistic, 5.0);
+    close(w.p, 0.0390625, 1e-12);
+    close(w.p_normal, 0.04401098401295143, 1e-10);
+}
+
+#[test]
+fn wilcoxon_with_ties_and_zeros_uses_the_corrected_normal_approximation() {
+    // Differences [2, 0, 3, 3, 0, 3, -3, 3, 3, 5, 0, 3]: three zeros dropped (Wilcoxon's
+    // convention), n = 9, W+ = 40, W- = 5, Var = 9*10*19/24 - (7^3 - 7)/48 = 64.25,
+    // z = (40 - 22.5 - 0.5)/sqrt(64.25) = 2.120861729276138, p = 0.03393344010676658 (scipy,
+    // zero_method = "wilcox", correction = True, method = "approx").
+    let a = [3.0, 5.0, 5.0, 7.0, 2.0, 9.0, 4.0, 4.0, 6.0, 8.0, 1.0, 5.0];
+    let b = [1.0, 5.0, 2.0, 4.0, 2.0, 6.0, 7.0, 1.0, 3.0, 3.0, 1.0, 2.0];
+    let w = wilcoxon_signed_rank(&a, &b).unwrap();
+    assert_eq!((w.n, w.zeros), (9, 3));
+    assert_eq!((w.w_plus, w.w_minus), (40.0, 5.0));
+    assert!(w.p_exact.is_none());
+    close(w.z, 2.120861729276138, 1e-12);
+    close(w.p, 0.03393344010676658, 1e-10);
+    // Swapping the samples mirrors the statistic, not the p-value.
+    let swapped = wilcoxon_signed_rank(&b, &a).unwrap();
+    assert_eq!(swapped.w_plus, 5.0);
+    close(swapped.z, -2.120861729276138, 1e-12);
+    close(swapped.p, w.p, 1e-14);
+}
+
+#[test]
+fn wilcoxon_degenerate_cases() {
+    assert!(wilcoxon_signed_rank(&[], &[]).is_none());
+    assert!(wilcoxon_signed_rank(&[1.0], &[1.0, 2.0]).is_none());
+    let all_zero = wilcoxon_signed_rank(&[1.0, 2.0], &[1.0, 2.0]).unwrap();
+    assert_eq!((all_zero.n, all_zero.zeros, all_zero.p), (0, 2, 1.0));
+    // Four negative differences: P(W+ = 0) = 1/16, two-sided 1/8.
+    assert_eq!(signed_rank_exact_p(4, 0), 0.125);
+    assert_eq!(signed_rank_exact_p(4, 5), 1.0);
+}
+
+#[test]
+fn mann_whitney_hollander_wolfe_example() {
+    // Hollander & Wolfe (1973, p. 69), R's `wilcox.test(x, y)` example (W = 35); scipy
+    // mannwhitneyu(method = "asymptotic", use_continuity = True): U1 = 35, p = 0.24462360512698333,
+    // and the same p with the samples swapped (U1 = 15).
+    let x = [0.80, 0.83, 1.89, 1.04, 1.45, 1.38, 1.91, 1.64, 0.73, 1.46];
+    let y = [1.15, 0.88, 0.90, 0.74, 1.21];
+    let m = mann_whitney_u(&x, &y).unwrap();
+    assert_eq!((m.u1, m.u2), (35.0, 15.0));
+    close(m.p, 0.24462360512698333, 1e-10);
+    let swapped = mann_whitney_u(&y, &x).unwrap();
+    assert_eq!(swapped.u1, 15.0);
+    close(swapped.p, 0.24462360512698333, 1e-10);
+}
+
+#[test]
+fn mann_whitney_with_ties() {
+    // scipy mannwhitneyu(asymptotic, continuity): U1 = 15.5, p = 0.15921654578553635; swapped
+    // U1 = 40.5 and the same p.
+    let p = [1.0, 2.0, 2.0, 3.0, 3.0, 3.0, 5.0, 8.0];
+    let q = [2.0, 3.0, 4.0, 4.0, 6.0, 7.0, 9.0];
+    let m = mann_whitney_u(&p, &q).unwrap();
+    assert_eq!(m.u1, 15.5);
+    close(m.p, 0.15921654578553635, 1e-10);
+    let swapped = mann_whitney_u(&q, &p).unwrap();
+    assert_eq!(swapped.u1, 40.5);
+    close(swapped.p, m.p, 1e-14);
+    // All values tied: no evidence, p = 1.
+    assert_eq!(mann_whitney_u(&[1.0, 1.0], &[1.0]).unwrap().p, 1.0);
+    assert!(mann_whitney_u(&[], &[1.0]).is_none());
+}
+
+#[test]
+fn holm_known_list() {
+    // p = [0.01, 0.04, 0.03, 0.005]: sorted 0.005*4 = 0.02, 0.01*3 = 0.03, 0.03*2 = 0.06,
+    // max(0.04*1, 0.06) = 0.06.
+    let adjusted = holm(&[0.01, 0.04, 0.03, 0.005]);
+    for (a, e) in adjusted.iter().zip([0.03, 0.06, 0.06, 0.02]) {
+        close(*a, e, 1e-12);
+    }
+    // Capped at 1, monotone, empty stays empty.
+    assert_eq!(holm(&[0.5, 0.6]), vec![1.0, 1.0]);
+    assert_eq!(holm(&[0.3]), vec![0.3]);
+    assert!(holm(&[]).is_empty());
+}
+
+#[test]
+fn a12_separated_identical_and_tied_samples() {
+    let low = [1.0, 2.0, 3.0];
+    let high = [4.0, 5.0];
+    assert_eq!(a12_lower_better(&low, &high), Some(1.0));
+    assert_eq!(a12_lower_better(&high, &low), Some(0.0));
+    assert_eq!(a12_lower_better(&low, &low), Some(0.5));
+    // x = [1, 2], y = [2, 3]: pairs (1,2) win, (1,3) win, (2,2) tie, (2,3) win: 3.5 / 4.
+    assert_eq!(a12_lower_better(&[1.0, 2.0], &[2.0, 3.0]), Some(0.875));
+    assert_eq!(a12_lower_better(&[], &[1.0]), None);
+    assert_eq!(a12_magnitude(0.5), "negligible");
+    assert_eq!(a12_magnitude(0.55), "negligible");
+    assert_eq!(a12_magnitude(0.56), "small");
+    assert_eq!(a12_magnitude(0.44), "small");
+    assert_eq!(a12_magnitude(0.65), "medium");
+    assert_eq!(a12_magnitude(0.35), "medium");
+    assert_eq!(a12_magnitude(0.71), "large");
+    assert_eq!(a12_magnitude(0.0), "large");
+}
+
+#[test]
+fn quartiles_are_type_7() {
+    // numpy.quantile (type 7): [3.1, 1.2, 5.5, 2.2, 4.0, 7.3, 0.4] -> 1.7, 3.1, 4.75;
+    // [1, 2, 3, 4] -> 1.75, 2.5, 3.25.
+    let s = Summary::of(&[3.1, 1.2, 5.5, 2.2, 4.0, 7.3, 0.4]);
+    close(s.q1, 1.7, 1e-12);
+    close(s.median, 3.1, 1e-12);
+    close(s.q3, 4.75, 1e-12);
+    close(s.iqr(), 3.05, 1e-12);
+    assert_eq!((s.min, s.max, s.n), (0.4, 7.3, 7));
+    let s = Summary::of(&[4.0, 1.0, 3.0, 2.0]);
+    assert_eq!((s.q1, s.median, s.q3), (1.75, 2.5, 3.25));
+    assert_eq!(median(&[5.0]), 5.0);
+    assert!(quantile_sorted(&[], 0.5).is_nan());
+}
+
+#[test]
+fn bootstrap_is_seeded_and_sane() {
+    let values: Vec<f64> = (0..25).map(|k| ((k * 37) % 25) as f64 * 0.1).collect();
+    let a = bootstrap_median_ci(&values);
+    let b = bootstrap_median_ci(&values);
+    assert_eq!(a.0.to_bits(), b.0.to_bits());
+    assert_eq!(a.1.to_bits(), b.1.to_bits());
+    let m = median(&values);
+    assert!(a.0 <= m && m <= a.1, "{a:?} around {m}");
+    assert!(a.0 < a.1);
+    assert_ne!(bootstrap_median_ci_with(&values, 2000, 1), a);
+    assert_eq!(bootstrap_median_ci(&[2.5; 6]), (2.5, 2.5));
+    assert!(bootstrap_median_ci(&[]).0.is_nan());
+}
+
+#[test]
+fn ert_on_a_hand_made_table() {
+    // Hits at 100 and 300, two failures of 1000 evaluations: (100 + 300 + 1000 + 1000) / 2.
+    let runs = [
+        Attempt {
+            hit: Some(100),
+            evaluations: 1000,
+        },
+        Attempt {
+            hit: None,
+            evaluations: 1000,
+        },
+        Attempt {
+            hit: Some(300),
+            evaluations: 800,
+        },
+        Attempt {
+            hit: None,
+            evaluations: 1000,
+        },
+    ];
+    assert_eq!(ert(&runs), 1200.0);
+    assert_eq!(ert(&runs[1..2]), f64::INFINITY);
+    assert_eq!(ert(&[]), f64::INFINITY);
+    let hits: Vec<Option<u64>> = runs.iter().map(|a| a.hit).collect();
+    assert_eq!(ecdf_at(&hits, 99.0), 0.0);
+    assert_eq!(ecdf_at(&hits, 100.0), 0.25);
+    assert_eq!(ecdf_at(&hits, 1e6), 0.5);
+}
