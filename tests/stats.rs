@@ -49,6 +49,7 @@ fn wilcoxon_darwin_zea_mays_scipy_docs_example() {
 }
 
 #[test]
+#[allow(clippy::approx_constant)] // 3.14 is a measurement, not pi.
 fn wilcoxon_hollander_wolfe_depression_example() {
     // Hollander & Wolfe (1973, p. 29), R's `wilcox.test(x, y, paired = TRUE)` example:
     // V = 40, exact p = 0.03906 (= 10/256); normal approximation p = 0.04401098401295143.

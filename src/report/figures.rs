@@ -362,12 +362,15 @@ fn design_label(configuration: Configuration, run: &RunRecord) -> String {
     )
 }
 
+/// A labelled, coloured curve of `(x, y)` points.
+type Curve = (String, RGBColor, Vec<(f64, f64)>);
+
 /// A line plot of several curves against the inner wheel angle.
 fn angle_plot(
     title: &str,
     y_desc: &str,
     max_inner: f64,
-    curves: &[(String, RGBColor, Vec<(f64, f64)>)],
+    curves: &[Curve],
     zero_line: bool,
 ) -> Result<String, String> {
     let ys = curves.iter().flat_map(|c| c.2.iter().map(|p| p.1));
