@@ -60,6 +60,19 @@ enum Command {
         #[arg(long, hide = true)]
         stop_after: Option<usize>,
     },
+    /// Regenerate DIR/summary.md, DIR/summary.tex and DIR/figures/*.svg from the folder's CSV.
+    Report {
+        /// A results folder.
+        dir: PathBuf,
+    },
+    /// Compare two solvers of a results folder, configuration by configuration.
+    Compare {
+        /// A results folder.
+        dir: PathBuf,
+        /// The two solver labels, A,B.
+        #[arg(long, value_delimiter = ',', num_args = 1)]
+        solvers: Vec<String>,
+    },
     /// Combine the shard folders of one manifest into what an unsharded run writes.
     Merge {
         /// The merged results folder.
@@ -115,6 +128,8 @@ fn main() -> ExitCode {
             stop_after,
         ),
         Some(Command::Merge { out, force, shards }) => merge(&out, &shards, force),
+        Some(Command::Report { dir }) => report(&dir),
+        Some(Command::Compare { dir, solvers }) => compare(&dir, &solvers),
         // The main job: the paper's experiment, continued where an earlier invocation stopped.
         None => run(
             Path::new(PAPER_MANIFEST),
@@ -188,6 +203,10 @@ fn run(
         return Ok(());
     }
     print_summary(&manifest, &summary);
+    println!(
+        "tables and figures: steerbench report {}",
+        summary.out.display()
+    );
     Ok(())
 }
 
@@ -222,6 +241,27 @@ fn print_summary(manifest: &manifest::Manifest, summary: &runner::Summary) {
             None => println!("  {:<16}   no run with status ok", spec.name),
         }
     }
+}
+
+fn report(dir: &Path) -> Result<(), Failure> {
+    let files = steerbench::report::report(dir).map_err(Failure::input)?;
+    println!("wrote {} files under {}", files.len(), dir.display());
+    for file in files {
+        println!("  {}", file.display());
+    }
+    Ok(())
+}
+
+fn compare(dir: &Path, solvers: &[String]) -> Result<(), Failure> {
+    let [a, b] = solvers else {
+        return Err(Failure::input(format!(
+            "--solvers: expected two solver labels A,B, got {}",
+            solvers.len()
+        )));
+    };
+    let text = steerbench::report::compare(dir, a, b).map_err(Failure::input)?;
+    print!("{text}");
+    Ok(())
 }
 
 fn merge(out: &Path, shards: &[PathBuf], force: bool) -> Result<(), Failure> {
