@@ -152,6 +152,8 @@ pub struct Evaluator<'a> {
     limit: u64,
     used: u64,
     best: Option<(f64, Vec<f64>)>,
+    /// A point the solver prefers as the run's result (see [`Evaluator::prefer`]).
+    preferred: Option<(f64, Vec<f64>)>,
     trace: Vec<TracePoint>,
 }
 
@@ -163,6 +165,7 @@ impl<'a> Evaluator<'a> {
             limit: budget,
             used: 0,
             best: None,
+            preferred: None,
             trace: Vec::new(),
         }
     }
@@ -240,6 +243,22 @@ impl<'a> Evaluator<'a> {
     /// The best objective and point (free variables) seen so far.
     pub fn best(&self) -> Option<(f64, &[f64])> {
         self.best.as_ref().map(|(v, z)| (*v, z.as_slice()))
+    }
+
+    /// States the point (free variables) the solver prefers as the run's result, with its `F`
+    /// (as [`Evaluator::value`] returned it): for a solver that ranks points by something other
+    /// than `F` (the minimax variant of `sqp`, which minimizes the structural error of eq. 31).
+    /// Counts nothing and leaves the best and the trace alone; a later call replaces it.
+    pub fn prefer(&mut self, value: f64, z: &[f64]) {
+        self.preferred = Some((value, z.to_vec()));
+    }
+
+    /// The run's result: the preferred point if a solver stated one, else the best.
+    pub fn result(&self) -> Option<(f64, &[f64])> {
+        self.preferred
+            .as_ref()
+            .map(|(v, z)| (*v, z.as_slice()))
+            .or_else(|| self.best())
     }
 
     /// The anytime trace: one point per improvement, in order.
@@ -320,7 +339,7 @@ pub fn run(solver: &dyn Solver, problem: &Problem, budget: u64, rng: &mut ChaCha
             .collect();
         evaluator.value(&centre);
     }
-    let (objective, z) = evaluator.best().expect("evaluated at least once");
+    let (objective, z) = evaluator.result().expect("evaluated at least once");
     Outcome {
         design: problem.design(z),
         objective,
