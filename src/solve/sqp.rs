@@ -250,15 +250,20 @@ const MAX_CANDIDATES: usize = 8;
 /// Smallest `|d f / d delta_o|` the angle gradient divides by.
 const MIN_ANGLE_SLOPE: f64 = 1e-9;
 
-/// Where a local run ended.
-struct Local {
-    /// The final iterate.
-    z: Vec<f64>,
+/// Where one local run ([`Sqp::refine`]) ended.
+#[derive(Debug, Clone)]
+pub struct Refinement {
+    /// The final iterate (free variables).
+    pub z: Vec<f64>,
     /// `F` there.
-    value: f64,
-    /// Its merit: `F` for least squares, `max_k |eps_k|` for minimax (infinite if it does not
-    /// assemble).
-    merit: f64,
+    pub value: f64,
+    /// Its merit: `F` for least squares, `max_k |eps_k|` (degrees, at the precision points) for
+    /// minimax (infinite if it does not assemble there).
+    pub merit: f64,
+    /// QPs solved (steps tried, accepted or not).
+    pub steps: usize,
+    /// True when the run converged (rather than ran out of budget).
+    pub converged: bool,
     /// The linearization at `z`, when one was made there.
     lin: Option<FreeLinearization>,
 }
@@ -274,8 +279,7 @@ struct StepData {
 }
 
 impl Sqp {
-    /// The ranges `s_i` of the free variables (1 where a range is empty: that variable cannot
-    /// move, its bounds pin it).
+    /// The ranges `s_i` of the free variables.
     fn ranges(problem: &Problem) -> Vec<f64> {
         problem
             .lower()
@@ -302,6 +306,10 @@ impl Sqp {
             if s > 0.0 {
                 lower[i] = (-radius).max((problem.lower()[i] - z[i]) / s).min(0.0);
                 upper[i] = radius.min((problem.upper()[i] - z[i]) / s).max(0.0);
+            } else {
+                // An empty range: u_i moves nothing (d_i = 0 u_i); the regularization pins it.
+                lower[i] = -radius;
+                upper[i] = radius;
             }
         }
         let constraints = &lin.linearization.constraints;
@@ -474,204 +482,229 @@ impl Sqp {
         ackermann.norm_squared() + problem.objective().kappa() * penalty
     }
 
-    /// One least-squares local run from `z` (in bounds).
-    fn least_squares_run(&self, evaluator: &mut Evaluator<'_>, z: Vec<f64>) -> Local {
+    /// The trust-region loop shared by both objectives, from `z` with `F = value`, merit `merit`
+    /// and the linearization state `state` there. `step(z, state, radius, merit)` solves the QP
+    /// and returns the scaled step with its predicted reduction of the merit (`None` when clarabel
+    /// fails); `merit_of(trial, F)` is the merit of a trial point; `linearize` makes the state at
+    /// an accepted point (counting its evaluations).
+    #[allow(clippy::too_many_arguments)]
+    fn trust_region<S>(
+        &self,
+        evaluator: &mut Evaluator<'_>,
+        mut z: Vec<f64>,
+        mut value: f64,
+        mut merit: f64,
+        mut state: S,
+        step: impl Fn(&[f64], &S, f64, f64) -> Option<(Vec<f64>, f64)>,
+        merit_of: impl Fn(&[f64], f64) -> f64,
+        linearize: impl Fn(&mut Evaluator<'_>, &[f64]) -> S,
+    ) -> (Refinement, Option<S>) {
         let problem = evaluator.problem();
         let ranges = Self::ranges(problem);
-        let mut z = z;
-        let mut lin = evaluator.linearize(&z);
-        let mut value = lin.objective;
-        let mut radius = self.settings.initial_radius;
-        loop {
-            if evaluator.exhausted() {
+        let settings = &self.settings;
+        let mut radius = settings.initial_radius;
+        let mut steps = 0;
+        let mut converged = false;
+        let mut current = Some(state);
+        while !evaluator.exhausted() {
+            let Some(at) = current.as_ref() else {
+                // A step was accepted: linearize there.
+                state = linearize(evaluator, &z);
+                current = Some(state);
+                continue;
+            };
+            steps += 1;
+            let outcome = step(&z, at, radius, merit);
+            let mut accepted = false;
+            if let Some((u, predicted)) = outcome {
+                let step_norm = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                let on_boundary = step_norm >= 0.99 * radius;
+                if predicted <= settings.tolerance * merit.abs().max(f64::MIN_POSITIVE) {
+                    if !on_boundary {
+                        // The model is stationary inside the region.
+                        converged = true;
+                        break;
+                    }
+                    radius *= settings.shrink;
+                } else {
+                    let trial = problem.clamp(
+                        &z.iter()
+                            .zip(u.iter().zip(&ranges))
+                            .map(|(z, (u, s))| z + u * s)
+                            .collect::<Vec<_>>(),
+                    );
+                    let trial_value = evaluator.value(&trial);
+                    let trial_merit = merit_of(&trial, trial_value);
+                    let ratio = (merit - trial_merit) / predicted;
+                    if ratio >= settings.accept_ratio && trial_merit < merit {
+                        if ratio > settings.good_ratio && on_boundary {
+                            radius = (radius * settings.grow).min(settings.max_radius);
+                        } else if ratio < settings.poor_ratio {
+                            radius *= settings.shrink;
+                        }
+                        z = trial;
+                        value = trial_value;
+                        merit = trial_merit;
+                        accepted = true;
+                    } else {
+                        radius *= settings.shrink;
+                    }
+                }
+            } else {
+                // clarabel did not solve the QP: a smaller region is a better-conditioned QP.
+                radius *= settings.shrink;
+            }
+            if radius < settings.min_radius {
+                converged = true;
+                if accepted {
+                    current = None;
+                }
                 break;
             }
-            let Some(u) = self.least_squares_step(problem, &z, &lin, radius) else {
-                radius *= self.settings.shrink;
-                if radius < self.settings.min_radius {
-                    break;
-                }
-                continue;
-            };
-            let d = DVector::from_iterator(u.len(), u.iter().zip(&ranges).map(|(u, s)| u * s));
-            let predicted = value - Self::model_value(problem, &lin, &d);
-            let step_norm = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            let on_boundary = step_norm >= 0.99 * radius;
-            if predicted <= self.settings.tolerance * value.max(f64::MIN_POSITIVE) {
-                if !on_boundary {
-                    break; // the model is stationary inside the region
-                }
-                radius *= self.settings.shrink;
-                if radius < self.settings.min_radius {
-                    break;
-                }
-                continue;
-            }
-            let trial: Vec<f64> = problem.clamp(
-                &z.iter()
-                    .zip(d.iter())
-                    .map(|(z, d)| z + d)
-                    .collect::<Vec<_>>(),
-            );
-            let trial_value = evaluator.value(&trial);
-            let ratio = (value - trial_value) / predicted;
-            if ratio >= self.settings.accept_ratio && trial_value < value {
-                if ratio > self.settings.good_ratio && on_boundary {
-                    radius = (radius * self.settings.grow).min(self.settings.max_radius);
-                } else if ratio < self.settings.poor_ratio {
-                    radius *= self.settings.shrink;
-                }
-                z = trial;
-                value = trial_value;
-                if evaluator.exhausted() || radius < self.settings.min_radius {
-                    return Local {
-                        merit: value,
-                        z,
-                        value,
-                        lin: None,
-                    };
-                }
-                lin = evaluator.linearize(&z);
-                value = lin.objective;
-            } else {
-                radius *= self.settings.shrink;
-                if radius < self.settings.min_radius {
-                    break;
-                }
+            if accepted {
+                current = None;
             }
         }
-        Local {
-            merit: value,
-            z,
-            value,
-            lin: Some(lin),
-        }
-    }
-
-    /// One minimax local run from `start`, whose linearization may be handed in.
-    fn minimax_run(&self, evaluator: &mut Evaluator<'_>, start: Local) -> Local {
-        let problem = evaluator.problem();
-        let objective = problem.objective();
-        let ranges = Self::ranges(problem);
-        let n = start.z.len();
-        let mut z = start.z;
-        let mut value = start.value;
-        let mut merit = match structural_errors(problem, &z) {
-            Some(eps) => max_abs(&eps),
-            None => f64::INFINITY,
-        };
-        if !merit.is_finite() || evaluator.exhausted() {
-            return Local {
-                z,
-                value,
-                merit,
-                lin: start.lin,
-            };
-        }
-        let mut lin = match start.lin {
-            Some(lin) => lin,
-            None => evaluator.linearize(&z),
-        };
-        let mut radius = self.settings.initial_radius;
-        let mut model = angle_model(problem, &z, &lin);
-        loop {
-            if evaluator.exhausted() {
-                break;
-            }
-            let (eps, slopes) = &model;
-            let data = self.step_data(problem, &z, &lin, radius);
-            // v = (u, t, sigma).
-            let nv = n + 2;
-            let mut p = DMatrix::zeros(nv, nv);
-            for i in 0..n {
-                p[(i, i)] = self.settings.regularization.max(1e-12);
-            }
-            // t is priced at 1/M(z), so that the objective is of order one.
-            let mut q = vec![0.0; nv];
-            q[n] = 1.0 / merit.max(f64::MIN_POSITIVE);
-            q[n + 1] = self.settings.slack_penalty;
-            let mut extra = Vec::with_capacity(2 * eps.len());
-            for k in 0..eps.len() {
-                // eps_k + E_k S u <= t and -(eps_k + E_k S u) <= t.
-                let mut plus = vec![0.0; nv];
-                let mut minus = vec![0.0; nv];
-                for j in 0..n {
-                    plus[j] = slopes[(k, j)];
-                    minus[j] = -slopes[(k, j)];
-                }
-                plus[n] = -1.0;
-                minus[n] = -1.0;
-                extra.push((plus, -eps[k]));
-                extra.push((minus, eps[k]));
-            }
-            let Some(v) = self.solve_qp(&data, &p, &q, &extra) else {
-                radius *= self.settings.shrink;
-                if radius < self.settings.min_radius {
-                    break;
-                }
-                continue;
-            };
-            let u = &v[..n];
-            let predicted_max = (0..eps.len())
-                .map(|k| (eps[k] + (0..n).map(|j| slopes[(k, j)] * u[j]).sum::<f64>()).abs())
-                .fold(0.0_f64, f64::max);
-            let predicted = merit - predicted_max;
-            let step_norm = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            let on_boundary = step_norm >= 0.99 * radius;
-            if predicted <= self.settings.tolerance * merit.max(f64::MIN_POSITIVE) {
-                if !on_boundary {
-                    break;
-                }
-                radius *= self.settings.shrink;
-                if radius < self.settings.min_radius {
-                    break;
-                }
-                continue;
-            }
-            let trial: Vec<f64> = problem.clamp(
-                &z.iter()
-                    .zip(u.iter().zip(&ranges))
-                    .map(|(z, (u, s))| z + u * s)
-                    .collect::<Vec<_>>(),
-            );
-            let trial_value = evaluator.value(&trial);
-            let trial_merit = if objective.breakdown(&problem.design(&trial)).penalty > 0.0 {
-                f64::INFINITY
-            } else {
-                structural_errors(problem, &trial).map_or(f64::INFINITY, |e| max_abs(&e))
-            };
-            let ratio = (merit - trial_merit) / predicted;
-            if ratio >= self.settings.accept_ratio && trial_merit < merit {
-                if ratio > self.settings.good_ratio && on_boundary {
-                    radius = (radius * self.settings.grow).min(self.settings.max_radius);
-                } else if ratio < self.settings.poor_ratio {
-                    radius *= self.settings.shrink;
-                }
-                z = trial;
-                value = trial_value;
-                merit = trial_merit;
-                if evaluator.exhausted() || radius < self.settings.min_radius {
-                    return Local {
-                        z,
-                        value,
-                        merit,
-                        lin: None,
-                    };
-                }
-                lin = evaluator.linearize(&z);
-                model = angle_model(problem, &z, &lin);
-            } else {
-                radius *= self.settings.shrink;
-                if radius < self.settings.min_radius {
-                    break;
-                }
-            }
-        }
-        Local {
+        let refinement = Refinement {
             z,
             value,
             merit,
-            lin: Some(lin),
+            steps,
+            converged,
+            lin: None,
+        };
+        (refinement, current)
+    }
+
+    /// One least-squares local run from `z` (in bounds).
+    fn least_squares_run(&self, evaluator: &mut Evaluator<'_>, z: Vec<f64>) -> Refinement {
+        let problem = evaluator.problem();
+        let lin = evaluator.linearize(&z);
+        let value = lin.objective;
+        let (mut refinement, lin) = self.trust_region(
+            evaluator,
+            z,
+            value,
+            value,
+            lin,
+            |z, lin, radius, merit| {
+                let u = self.least_squares_step(problem, z, lin, radius)?;
+                let d = DVector::from_iterator(
+                    u.len(),
+                    u.iter().zip(Self::ranges(problem)).map(|(u, s)| u * s),
+                );
+                let predicted = merit - Self::model_value(problem, lin, &d);
+                Some((u, predicted))
+            },
+            |_, value| value,
+            |evaluator, z| evaluator.linearize(z),
+        );
+        refinement.lin = lin;
+        refinement
+    }
+
+    /// One minimax local run from where a least-squares run ended.
+    fn minimax_run(&self, evaluator: &mut Evaluator<'_>, start: Refinement) -> Refinement {
+        let problem = evaluator.problem();
+        let objective = problem.objective();
+        let merit = structural_errors(problem, &start.z).map_or(f64::INFINITY, |e| max_abs(&e));
+        if !merit.is_finite() || objective.breakdown(&problem.design(&start.z)).penalty > 0.0 {
+            // It does not assemble: the structural error means nothing.
+            return Refinement {
+                merit: f64::INFINITY,
+                ..start
+            };
+        }
+        if evaluator.exhausted() {
+            return Refinement { merit, ..start };
+        }
+        let lin = match start.lin {
+            Some(lin) => lin,
+            None => evaluator.linearize(&start.z),
+        };
+        let model = angle_model(problem, &start.z, &lin);
+        let (mut refinement, state) = self.trust_region(
+            evaluator,
+            start.z,
+            start.value,
+            merit,
+            (lin, model),
+            |z, (lin, (eps, slopes)), radius, merit| {
+                let u = self.minimax_step(problem, z, lin, eps, slopes, radius, merit)?;
+                let n = u.len();
+                let predicted_max = (0..eps.len())
+                    .map(|k| (eps[k] + (0..n).map(|j| slopes[(k, j)] * u[j]).sum::<f64>()).abs())
+                    .fold(0.0_f64, f64::max);
+                Some((u, merit - predicted_max))
+            },
+            |trial, _| {
+                if objective.breakdown(&problem.design(trial)).penalty > 0.0 {
+                    f64::INFINITY
+                } else {
+                    structural_errors(problem, trial).map_or(f64::INFINITY, |e| max_abs(&e))
+                }
+            },
+            |evaluator, z| {
+                let lin = evaluator.linearize(z);
+                let model = angle_model(problem, z, &lin);
+                (lin, model)
+            },
+        );
+        refinement.steps += start.steps;
+        refinement.lin = state.map(|(lin, _)| lin);
+        refinement
+    }
+
+    /// The minimax step `u` (scaled) at `z`, or `None` when the QP fails.
+    #[allow(clippy::too_many_arguments)]
+    fn minimax_step(
+        &self,
+        problem: &Problem,
+        z: &[f64],
+        lin: &FreeLinearization,
+        eps: &[f64],
+        slopes: &DMatrix<f64>,
+        radius: f64,
+        merit: f64,
+    ) -> Option<Vec<f64>> {
+        let n = z.len();
+        let data = self.step_data(problem, z, lin, radius);
+        // v = (u, t, sigma).
+        let nv = n + 2;
+        let mut p = DMatrix::zeros(nv, nv);
+        for i in 0..n {
+            p[(i, i)] = self.settings.regularization;
+        }
+        // t is priced at 1/M(z), so that the objective is of order one.
+        let mut q = vec![0.0; nv];
+        q[n] = 1.0 / merit.max(f64::MIN_POSITIVE);
+        q[n + 1] = self.settings.slack_penalty;
+        let mut extra = Vec::with_capacity(2 * eps.len());
+        for k in 0..eps.len() {
+            // eps_k + E_k S u <= t and -(eps_k + E_k S u) <= t.
+            let mut plus = vec![0.0; nv];
+            let mut minus = vec![0.0; nv];
+            for j in 0..n {
+                plus[j] = slopes[(k, j)];
+                minus[j] = -slopes[(k, j)];
+            }
+            plus[n] = -1.0;
+            minus[n] = -1.0;
+            extra.push((plus, -eps[k]));
+            extra.push((minus, eps[k]));
+        }
+        let v = self.solve_qp(&data, &p, &q, &extra)?;
+        Some(v[..n].to_vec())
+    }
+
+    /// One local run from `start` (clamped into the bounds): least squares to convergence, then,
+    /// in `minimax` mode and if it assembles, minimax. Stops early when the budget is spent.
+    pub fn refine(&self, evaluator: &mut Evaluator<'_>, start: &[f64]) -> Refinement {
+        let start = evaluator.problem().clamp(start);
+        let local = self.least_squares_run(evaluator, start);
+        match self.settings.objective {
+            SqpObjective::LeastSquares => local,
+            SqpObjective::Minimax => self.minimax_run(evaluator, local),
         }
     }
 }
@@ -771,6 +804,17 @@ impl Solver for Sqp {
         starts: &[Vec<f64>],
     ) -> SolverOutput {
         let problem = evaluator.problem();
+        if problem.dimension() == 0 {
+            // Nothing to move: one evaluation of the only point (a linearization would be free,
+            // and multistart would never spend the budget).
+            if !evaluator.exhausted() {
+                evaluator.value(&[]);
+            }
+            return SolverOutput {
+                stop: StopReason::Converged,
+                candidates: vec![Vec::new()],
+            };
+        }
         let ranges = Self::ranges(problem);
         let mut given = starts.iter().take(self.settings.starts);
         let mut candidates: Vec<(f64, Vec<f64>)> = Vec::new();
@@ -781,11 +825,7 @@ impl Solver for Sqp {
                 Some(z) => problem.clamp(z),
                 None => problem.random_point(rng),
             };
-            let local = self.least_squares_run(evaluator, start);
-            let local = match self.settings.objective {
-                SqpObjective::LeastSquares => local,
-                SqpObjective::Minimax => self.minimax_run(evaluator, local),
-            };
+            let local = self.refine(evaluator, &start);
             add_candidate(&mut candidates, &ranges, local.merit, &local.z);
             if self.settings.objective == SqpObjective::Minimax
                 && local.merit.is_finite()
