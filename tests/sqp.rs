@@ -11,6 +11,9 @@ use steerbench::model::{Configuration, metrics};
 use steerbench::solve::sqp::{Sqp, SqpObjective, SqpSettings};
 use steerbench::solve::{Evaluator, Outcome, Problem, Solver, run};
 
+/// The published near-optimum's objective (issue 2).
+const PUBLIC_F: f64 = 3.5879e-05;
+
 fn paper_problem() -> Problem {
     Problem::new(
         paper_objective(Configuration::PAPER),
@@ -29,86 +32,326 @@ fn sqp(objective: SqpObjective) -> Sqp {
     }
 }
 
-/// Runs `solver` from `starts` and returns the outcome as [`run`] would report it.
+/// Runs `solver` from `starts` and reports what [`run`] would report.
 fn run_from(
     solver: &Sqp,
     problem: &Problem,
     budget: u64,
     seed: u64,
     starts: &[Vec<f64>],
-) -> Outcome {
+) -> (Outcome, f64) {
     let mut evaluator = Evaluator::new(problem, budget);
     let output = solver.solve(&mut evaluator, &mut rng(seed), starts);
     assert!(!output.candidates.is_empty());
     let (objective, z) = evaluator.result().expect("evaluated");
-    Outcome {
+    assert_eq!(
+        output.candidates[0], z,
+        "the reported point is the first candidate"
+    );
+    let best_f = evaluator.best().expect("evaluated").0;
+    let outcome = Outcome {
         design: problem.design(z),
         objective,
         evaluations: evaluator.used(),
         stop: output.stop,
         trace: evaluator.trace().to_vec(),
+    };
+    (outcome, best_f)
+}
+
+#[test]
+fn least_squares_reaches_the_published_near_optimum_from_it() {
+    let problem = paper_problem();
+    let (outcome, _) = run_from(
+        &sqp(SqpObjective::LeastSquares),
+        &problem,
+        500,
+        1,
+        &[PUBLIC_DESIGN.to_vec()],
+    );
+    let m = metrics::evaluate(problem.objective(), &outcome.design, 401);
+    assert!(
+        outcome.objective <= PUBLIC_F * 1.001,
+        "F = {:e}",
+        outcome.objective
+    );
+    assert!(m.assembles);
+    assert!((m.max_err_deg - 0.129).abs() < 1e-3, "{}", m.max_err_deg);
+}
+
+#[test]
+fn least_squares_refines_a_perturbed_public_design_to_it() {
+    // 2 % of each range off the optimum in a fixed pattern: one local run must come back.
+    let problem = paper_problem();
+    let start: Vec<f64> = (0..6)
+        .map(|i| {
+            let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+            PUBLIC_DESIGN[i] + sign * 0.02 * (UPPER[i] - LOWER[i])
+        })
+        .collect();
+    let start = problem.clamp(&start);
+    let start_f = problem.objective().value(&problem.design(&start));
+    let mut evaluator = Evaluator::new(&problem, 20_000);
+    let local = sqp(SqpObjective::LeastSquares).refine(&mut evaluator, &start);
+    assert!(local.converged);
+    assert!(start_f > 10.0 * PUBLIC_F, "start F = {start_f:e}");
+    assert!(local.value <= PUBLIC_F * 1.001, "F = {:e}", local.value);
+}
+
+#[test]
+fn minimax_lowers_the_max_structural_error_below_least_squares() {
+    let problem = paper_problem();
+    let start = vec![PUBLIC_DESIGN.to_vec()];
+    let (ls, _) = run_from(&sqp(SqpObjective::LeastSquares), &problem, 500, 1, &start);
+    let ls_err = metrics::evaluate(problem.objective(), &ls.design, 401).max_err_deg;
+    let (mm, best_f) = run_from(&sqp(SqpObjective::Minimax), &problem, 1_500, 1, &start);
+    let m = metrics::evaluate(problem.objective(), &mm.design, 401);
+    assert!(m.assembles);
+    assert!(ls_err > 0.128, "{ls_err}");
+    assert!(
+        m.max_err_deg < ls_err - 0.02,
+        "minimax {} vs least squares {ls_err}",
+        m.max_err_deg
+    );
+    // The run reports the minimax design, not the design of least F the evaluator saw.
+    assert!(
+        mm.objective > best_f * 1.01,
+        "{:e} {best_f:e}",
+        mm.objective
+    );
+}
+
+#[test]
+fn minimax_result_is_what_run_reports() {
+    let problem = paper_problem();
+    let solver = sqp(SqpObjective::Minimax);
+    let outcome = run(&solver, &problem, 3_000, &mut rng(5));
+    let (again, best_f) = run_from(&solver, &problem, 3_000, 5, &[]);
+    assert_eq!(outcome.design, again.design);
+    assert!(outcome.objective >= best_f);
+    let m = metrics::evaluate(problem.objective(), &outcome.design, 401);
+    assert!(m.assembles, "{:?}", outcome.design);
+}
+
+/// A start in the bounds that does not assemble and at which some linearized constraint cannot
+/// hold anywhere in a trust region of radius `radius`: `c_i - radius sum_j |C_ij| s_j > 0`.
+fn infeasible_start(problem: &Problem, radius: f64) -> Vec<f64> {
+    let mut rng = rng(11);
+    for _ in 0..10_000 {
+        let z = problem.random_point(&mut rng);
+        let lin = problem.objective().linearize(&problem.design(&z));
+        let reachable = |i: usize| -> f64 {
+            (0..6)
+                .map(|j| lin.constraint_jacobian[(i, j)].abs() * (UPPER[j] - LOWER[j]) * radius)
+                .sum()
+        };
+        if (0..lin.constraints.len()).any(|i| lin.constraints[i] - reachable(i) > 0.0) {
+            return z;
+        }
+    }
+    panic!("no infeasible start found");
+}
+
+#[test]
+fn an_infeasible_linearization_does_not_stop_the_run() {
+    let problem = paper_problem();
+    let radius = 1e-3;
+    let start = infeasible_start(&problem, radius);
+    let start_f = problem.objective().value(&problem.design(&start));
+    let solver = Sqp {
+        settings: SqpSettings {
+            initial_radius: radius,
+            ..SqpSettings::default()
+        },
+    };
+    let mut evaluator = Evaluator::new(&problem, 3_000);
+    let local = solver.refine(&mut evaluator, &start);
+    assert!(local.steps > 1);
+    assert!(
+        local.value < 1e-3 * start_f,
+        "F {:e} from {start_f:e}",
+        local.value
+    );
+    // And the whole run from there keeps going to the budget and improves.
+    let (outcome, _) = run_from(&solver, &problem, 3_000, 2, &[start]);
+    assert!(outcome.evaluations >= 3_000);
+    assert!(outcome.objective < 1e-3 * start_f);
+}
+
+#[test]
+fn seeded_runs_are_deterministic() {
+    let problem = paper_problem();
+    let solver = sqp(SqpObjective::LeastSquares);
+    let a = run(&solver, &problem, 1_500, &mut rng(7));
+    let b = run(&solver, &problem, 1_500, &mut rng(7));
+    let c = run(&solver, &problem, 1_500, &mut rng(8));
+    assert_eq!(a, b);
+    assert_ne!(a.design, c.design);
+    assert_ne!(a.trace, c.trace);
+}
+
+#[test]
+fn evaluations_stay_within_one_step_of_the_budget_and_are_reported() {
+    let objective = paper_objective(Configuration::PAPER);
+    let mut fixed = BTreeMap::new();
+    fixed.insert(4, 0.0);
+    let problems = [
+        paper_problem(),
+        Problem::new(objective, &LOWER, &UPPER, &fixed),
+    ];
+    for problem in &problems {
+        let n = problem.dimension() as u64;
+        for objective in [SqpObjective::LeastSquares, SqpObjective::Minimax] {
+            for budget in [1, n - 1, n, n + 1, 50, 777] {
+                let outcome = run(&sqp(objective), problem, budget, &mut rng(3));
+                // One step is a linearization (n) and a trial point (1); the solver checks the
+                // budget before each, so it overshoots by less than one step.
+                assert!(
+                    outcome.evaluations >= budget && outcome.evaluations < budget + n + 1,
+                    "{objective:?} n = {n}: {} for {budget}",
+                    outcome.evaluations
+                );
+                let last = outcome.trace.last().expect("a trace");
+                assert!(last.evaluations <= outcome.evaluations);
+            }
+        }
     }
 }
 
 #[test]
-fn least_squares_reaches_the_published_near_optimum() {
+fn zero_budget_evaluates_nothing_but_run_reports_a_design() {
     let problem = paper_problem();
-    let start = PUBLIC_DESIGN.to_vec();
-    let outcome = run_from(
-        &sqp(SqpObjective::LeastSquares),
-        &problem,
-        2_000,
-        1,
-        &[start],
-    );
-    let m = metrics::evaluate(problem.objective(), &outcome.design, 401);
-    println!(
-        "{:?} F = {:e} max err {}",
-        outcome.design, outcome.objective, m.max_err_deg
-    );
-    assert!(
-        outcome.objective <= 3.5879e-05 * 1.001,
-        "F = {:e}",
-        outcome.objective
+    let mut evaluator = Evaluator::new(&problem, 0);
+    let output = sqp(SqpObjective::LeastSquares).solve(&mut evaluator, &mut rng(1), &[]);
+    assert_eq!(evaluator.used(), 0);
+    assert!(output.candidates.is_empty());
+    let outcome = run(&sqp(SqpObjective::Minimax), &problem, 0, &mut rng(1));
+    assert_eq!(
+        outcome.evaluations, 1,
+        "run evaluates the centre of the box"
     );
 }
 
-#[test]
-fn minimax_lowers_the_max_structural_error() {
-    let problem = paper_problem();
-    let start = PUBLIC_DESIGN.to_vec();
-    let ls = run_from(
-        &sqp(SqpObjective::LeastSquares),
-        &problem,
-        2_000,
-        1,
-        &[start.clone()],
-    );
-    let ls_err = metrics::evaluate(problem.objective(), &ls.design, 401).max_err_deg;
-    let mm = run_from(&sqp(SqpObjective::Minimax), &problem, 2_000, 1, &[start]);
-    let m = metrics::evaluate(problem.objective(), &mm.design, 401);
-    println!(
-        "ls {ls_err}, minimax {:?} {} F {:e}",
-        mm.design, m.max_err_deg, mm.objective
-    );
-    assert!(m.max_err_deg < ls_err);
-}
+/// A change to the default settings.
+type Change = Box<dyn Fn(&mut SqpSettings)>;
 
 #[test]
-fn timing() {
+fn settings_are_checked_at_their_edges() {
+    let ok = SqpSettings::default();
+    assert_eq!(ok.validate(), Ok(()));
+    let with = |f: &dyn Fn(&mut SqpSettings)| {
+        let mut s = SqpSettings::default();
+        f(&mut s);
+        s.validate()
+    };
+    let rejected: Vec<(&str, Change)> = vec![
+        ("initial_radius", Box::new(|s| s.initial_radius = 0.0)),
+        ("initial_radius", Box::new(|s| s.initial_radius = 0.51)),
+        ("initial_radius", Box::new(|s| s.initial_radius = f64::NAN)),
+        ("max_radius", Box::new(|s| s.max_radius = 0.0)),
+        ("max_radius", Box::new(|s| s.max_radius = 1.01)),
+        ("min_radius", Box::new(|s| s.min_radius = 0.0)),
+        ("min_radius", Box::new(|s| s.min_radius = 0.1)),
+        ("accept_ratio", Box::new(|s| s.accept_ratio = -1e-9)),
+        ("accept_ratio", Box::new(|s| s.accept_ratio = 0.25)),
+        ("poor_ratio", Box::new(|s| s.poor_ratio = 0.75)),
+        ("good_ratio", Box::new(|s| s.good_ratio = 1.0)),
+        ("grow", Box::new(|s| s.grow = 1.0)),
+        ("grow", Box::new(|s| s.grow = f64::INFINITY)),
+        ("shrink", Box::new(|s| s.shrink = 0.0)),
+        ("shrink", Box::new(|s| s.shrink = 1.0)),
+        ("margin", Box::new(|s| s.margin = -1e-12)),
+        ("margin", Box::new(|s| s.margin = 0.51)),
+        ("slack_penalty", Box::new(|s| s.slack_penalty = 0.0)),
+        (
+            "slack_penalty",
+            Box::new(|s| s.slack_penalty = f64::INFINITY),
+        ),
+        ("tolerance", Box::new(|s| s.tolerance = -1e-12)),
+        ("tolerance", Box::new(|s| s.tolerance = 1.0)),
+        ("regularization", Box::new(|s| s.regularization = -1e-12)),
+    ];
+    for (field, change) in &rejected {
+        let err = with(change.as_ref()).expect_err(field);
+        assert!(err.starts_with(&format!("{field}:")), "{err}");
+    }
+    let accepted: Vec<Change> = vec![
+        Box::new(|s| s.initial_radius = 0.5),
+        Box::new(|s| s.max_radius = 1.0),
+        Box::new(|s| s.min_radius = 0.099),
+        Box::new(|s| s.accept_ratio = 0.0),
+        Box::new(|s| s.margin = 0.0),
+        Box::new(|s| s.margin = 0.5),
+        Box::new(|s| s.tolerance = 0.0),
+        Box::new(|s| s.regularization = 0.0),
+        Box::new(|s| s.starts = 0),
+    ];
+    for change in &accepted {
+        assert_eq!(with(change.as_ref()), Ok(()));
+    }
+    let parsed: SqpSettings =
+        toml::from_str("objective = \"minimax\"\ninitial_radius = 0.2").expect("parses");
+    assert_eq!(parsed.objective, SqpObjective::Minimax);
+    assert_eq!(parsed.initial_radius, 0.2);
+    assert!(toml::from_str::<SqpSettings>("radius = 0.2").is_err());
+}
+
+/// Measurements for the report (release, `--ignored --nocapture`): time per step, how many of 30
+/// seeded runs (random starts, budget 1e5) reach the best F within 0.1 %, and the best minimax
+/// max error.
+#[test]
+#[ignore]
+fn measure_random_starts() {
     let problem = paper_problem();
+    // Time per step: one local run from each of 30 seeded random starts.
+    let ls = sqp(SqpObjective::LeastSquares);
+    let mut steps = 0;
+    let mut local_values = Vec::new();
     let t = Instant::now();
-    let o = run(
-        &sqp(SqpObjective::LeastSquares),
-        &problem,
-        20_000,
-        &mut rng(3),
-    );
+    for seed in 0..30 {
+        let start = problem.random_point(&mut rng(seed));
+        let mut evaluator = Evaluator::new(&problem, 100_000);
+        let local = ls.refine(&mut evaluator, &start);
+        steps += local.steps;
+        local_values.push(local.value);
+    }
+    let elapsed = t.elapsed();
     println!(
-        "{:?} {:e} {:?} evals {}",
-        o.design,
-        o.objective,
-        t.elapsed(),
-        o.evaluations
+        "single local runs: {steps} steps in {elapsed:?}, {:.1} us per step",
+        elapsed.as_secs_f64() * 1e6 / steps as f64
     );
+    for objective in [SqpObjective::LeastSquares, SqpObjective::Minimax] {
+        let solver = sqp(objective);
+        let t = Instant::now();
+        let outcomes: Vec<Outcome> = (0..30)
+            .map(|seed| run(&solver, &problem, 100_000, &mut rng(seed)))
+            .collect();
+        let elapsed = t.elapsed();
+        let best = outcomes
+            .iter()
+            .map(|o| o.objective)
+            .fold(f64::INFINITY, f64::min);
+        let errors: Vec<f64> = outcomes
+            .iter()
+            .map(|o| metrics::evaluate(problem.objective(), &o.design, 401).max_err_deg)
+            .collect();
+        let within = outcomes
+            .iter()
+            .filter(|o| o.objective <= best * 1.001)
+            .count();
+        let best_err = errors.iter().copied().fold(f64::INFINITY, f64::min);
+        let worst_err = errors.iter().copied().fold(0.0_f64, f64::max);
+        let best_run = errors.iter().position(|&e| e == best_err).expect("30 runs");
+        println!(
+            "{objective:?}: 30 runs x 1e5 in {elapsed:?}; best F {best:e}; {within}/30 within 0.1 % of it; \
+             max_err_deg best {best_err:.5} (design {:?}, F {:e}) worst {worst_err:.5}",
+            outcomes[best_run].design, outcomes[best_run].objective
+        );
+        if objective == SqpObjective::LeastSquares {
+            let local_within = local_values.iter().filter(|&&v| v <= best * 1.001).count();
+            println!(
+                "  single local runs from 30 random starts within 0.1 % of that best: {local_within}/30"
+            );
+        }
+    }
 }
