@@ -394,6 +394,17 @@ impl Sqp {
             push(&entries, *rhs, &mut b);
         }
         for i in 0..data.rows.nrows() {
+            // A row that no step inside the box can violate is redundant: leaving it out changes
+            // nothing but the size of the QP (most rows, once the trust region is small).
+            let worst: f64 = (0..n)
+                .map(|j| {
+                    let a = data.rows[(i, j)];
+                    (a * data.lower[j]).max(a * data.upper[j])
+                })
+                .sum();
+            if worst <= data.rhs[i] {
+                continue;
+            }
             let mut entries: Vec<(usize, f64)> = (0..n).map(|j| (j, data.rows[(i, j)])).collect();
             entries.push((sigma, -1.0));
             push(&entries, data.rhs[i], &mut b);
