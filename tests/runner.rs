@@ -385,3 +385,43 @@ fn bad_manifests_are_refused_with_the_field_named() {
         );
     }
 }
+
+#[test]
+fn report_and_compare_read_a_results_folder() {
+    let (dir, _) = setup(MANIFEST);
+    ok(steerbench(dir.path(), &["run", "m.toml", "--out", "r"]));
+    ok(steerbench(dir.path(), &["report", "r"]));
+    let summary = fs::read_to_string(dir.path().join("r/summary.md")).unwrap();
+    assert!(
+        summary.contains("Wilcoxon") && summary.contains("Holm"),
+        "{summary}"
+    );
+    for figure in [
+        "error.svg",
+        "delta.svg",
+        "linkage.svg",
+        "convergence-m1m1m1.svg",
+        "ecdf-p1m1m1.svg",
+    ] {
+        assert!(
+            dir.path().join("r/figures").join(figure).exists(),
+            "{figure}"
+        );
+    }
+    // Regenerated from the CSV alone: byte-identical.
+    let before = fs::read(dir.path().join("r/summary.tex")).unwrap();
+    ok(steerbench(dir.path(), &["report", "r"]));
+    assert_eq!(fs::read(dir.path().join("r/summary.tex")).unwrap(), before);
+    let compare = ok(steerbench(
+        dir.path(),
+        &["compare", "r", "--solvers", "ga,sqp"],
+    ));
+    let text = String::from_utf8_lossy(&compare.stdout);
+    assert!(text.contains("ga vs sqp") && text.contains("A12"), "{text}");
+    let unknown = steerbench(dir.path(), &["compare", "r", "--solvers", "ga,bfgs"]);
+    assert_eq!(unknown.status.code(), Some(2));
+    let one = steerbench(dir.path(), &["compare", "r", "--solvers", "ga"]);
+    assert_eq!(one.status.code(), Some(2));
+    let missing = steerbench(dir.path(), &["report", "nowhere"]);
+    assert_eq!(missing.status.code(), Some(2));
+}
