@@ -3,22 +3,12 @@
 
 mod common;
 
-use std::collections::BTreeMap;
 use std::time::Instant;
 
 use common::*;
-use steerbench::model::{Configuration, metrics};
+use steerbench::model::metrics;
 use steerbench::solve::ga::{Ga, GaSettings, MutationRule, Pairing, Replacement};
-use steerbench::solve::{Evaluator, Outcome, Problem, Solver, StopReason, run};
-
-fn paper_problem() -> Problem {
-    Problem::new(
-        paper_objective(Configuration::PAPER),
-        &LOWER,
-        &UPPER,
-        &BTreeMap::new(),
-    )
-}
+use steerbench::solve::{Evaluator, Outcome, Solver, StopReason, run};
 
 fn ga(settings: GaSettings) -> Ga {
     settings.validate().expect("valid settings");
@@ -27,10 +17,6 @@ fn ga(settings: GaSettings) -> Ga {
 
 fn run_ga(settings: GaSettings, budget: u64, seed: u64) -> Outcome {
     run(&ga(settings), &paper_problem(), budget, &mut rng(seed))
-}
-
-fn bits(x: &[f64]) -> Vec<u64> {
-    x.iter().map(|v| v.to_bits()).collect()
 }
 
 #[test]

@@ -3,21 +3,9 @@
 
 mod common;
 
-use std::collections::BTreeMap;
-
 use common::*;
-use steerbench::model::Configuration;
 use steerbench::solve::pso::{Pso, PsoSettings};
-use steerbench::solve::{Evaluator, Outcome, Problem, Solver, StopReason, run};
-
-fn paper_problem() -> Problem {
-    Problem::new(
-        paper_objective(Configuration::PAPER),
-        &LOWER,
-        &UPPER,
-        &BTreeMap::new(),
-    )
-}
+use steerbench::solve::{Evaluator, Outcome, Solver, StopReason, run};
 
 fn pso(settings: PsoSettings) -> Pso {
     settings.validate().expect("valid settings");
@@ -31,10 +19,6 @@ fn run_pso(budget: u64, seed: u64) -> Outcome {
         budget,
         &mut rng(seed),
     )
-}
-
-fn bits(x: &[f64]) -> Vec<u64> {
-    x.iter().map(|v| v.to_bits()).collect()
 }
 
 #[test]

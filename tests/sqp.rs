@@ -14,15 +14,6 @@ use steerbench::solve::{Evaluator, Outcome, Problem, Solver, run};
 /// The published near-optimum's objective (issue 2).
 const PUBLIC_F: f64 = 3.5879e-05;
 
-fn paper_problem() -> Problem {
-    Problem::new(
-        paper_objective(Configuration::PAPER),
-        &LOWER,
-        &UPPER,
-        &BTreeMap::new(),
-    )
-}
-
 fn sqp(objective: SqpObjective) -> Sqp {
     Sqp {
         settings: SqpSettings {

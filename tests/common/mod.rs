@@ -60,3 +60,18 @@ pub fn paper_objective(configuration: Configuration) -> Objective {
         configuration,
     )
 }
+
+/// The paper's problem in configuration (-1, -1, -1): all six variables free in the paper's bounds.
+pub fn paper_problem() -> steerbench::solve::Problem {
+    steerbench::solve::Problem::new(
+        paper_objective(Configuration::PAPER),
+        &LOWER,
+        &UPPER,
+        &std::collections::BTreeMap::new(),
+    )
+}
+
+/// The bit patterns of a vector, to compare runs for exact equality.
+pub fn bits(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
