@@ -346,3 +346,32 @@ fn measure_random_starts() {
         }
     }
 }
+
+/// With both turning directions in the objective, the minimax variant measures each right-turn
+/// precision point in the outer (left) wheel as the metrics do, so it lowers the worse of the
+/// left- and right-turn max errors below the least-squares design's.
+#[test]
+fn minimax_over_both_turns_lowers_the_worse_direction() {
+    use steerbench::model::{Objective, ObjectiveSettings, Turns, Vehicle};
+    let settings = ObjectiveSettings {
+        turns: Turns::Both,
+        ..ObjectiveSettings::default()
+    };
+    let objective = Objective::new(Vehicle::default(), &settings, Configuration::PAPER);
+    let fixed = std::collections::BTreeMap::from([(4, 0.0)]);
+    let problem = Problem::new(objective, &LOWER, &UPPER, &fixed);
+    let worse = |outcome: &Outcome| {
+        let m = metrics::evaluate(problem.objective(), &outcome.design, 401);
+        assert_eq!(m.status, metrics::Status::Ok);
+        m.max_err_deg.max(m.max_err_right_deg)
+    };
+    let least_squares = run(
+        &sqp(SqpObjective::LeastSquares),
+        &problem,
+        20_000,
+        &mut rng(3),
+    );
+    let minimax = run(&sqp(SqpObjective::Minimax), &problem, 20_000, &mut rng(3));
+    let (ls, mm) = (worse(&least_squares), worse(&minimax));
+    assert!(mm < ls - 0.005, "minimax {mm} vs least squares {ls}");
+}

@@ -77,7 +77,7 @@ use serde::Deserialize;
 
 use super::{Evaluator, FreeLinearization, Problem, Solver, SolverOutput, StopReason};
 use crate::model::kinematics::wrap_deg;
-use crate::model::{Linkage, Objective};
+use crate::model::{Linkage, Objective, Vehicle};
 
 /// What each step minimizes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
@@ -733,11 +733,8 @@ fn structural_errors(problem: &Problem, z: &[f64]) -> Option<Vec<f64>> {
         .map(|&inner| {
             let (s, c) = inner.to_radians().sin_cos();
             let pose = linkage.pose(s, c);
-            pose.closes().then(|| {
-                let outer = linkage.outer_deg(&pose);
-                let ackermann = vehicle.ackermann_outer_rad(inner.to_radians()).to_degrees();
-                wrap_deg(ackermann - outer)
-            })
+            pose.closes()
+                .then(|| precision_error(vehicle, inner, linkage.outer_deg(&pose)).0)
         })
         .collect()
 }
@@ -749,6 +746,28 @@ fn max_abs(values: &[f64]) -> f64 {
 /// `eps_k` (degrees; the pose's angle even where a triangle does not close) and the rows
 /// `E_k S` of the linearized structural error in the scaled step: `E_k = -(180/pi) J_f,k /
 /// (d f_k / d delta_o,k)` (eqs. 2 and 31).
+/// The structural error at a precision point (degrees) and its derivative with respect to
+/// `delta_o`, in the wheels of that turn as the metrics measure it (SPEC §3): for a left turn
+/// (`delta_i >= 0`) `eps = delta_oA(delta_i) - delta_o` (eq. 31), so `d eps / d delta_o = -1`; for
+/// a right-turn point (`delta_i < 0`) the right wheel is inner and the left wheel outer, so
+/// `eps = A(-delta_o) + delta_i` with `A` the Ackermann outer angle of eq. 30, and
+/// `d eps / d delta_o = -A'(-delta_o)`, `A'(t) = 1 / (sin^2 t + ((w/l) sin t + cos t)^2)`.
+fn precision_error(vehicle: &Vehicle, inner_deg: f64, outer_deg: f64) -> (f64, f64) {
+    if inner_deg >= 0.0 {
+        let ackermann = vehicle
+            .ackermann_outer_rad(inner_deg.to_radians())
+            .to_degrees();
+        (wrap_deg(ackermann - outer_deg), -1.0)
+    } else {
+        let right_inner = (-outer_deg).to_radians();
+        let ackermann = vehicle.ackermann_outer_rad(right_inner).to_degrees();
+        let (s, c) = right_inner.sin_cos();
+        let k = vehicle.track_ratio();
+        let slope = 1.0 / (s * s + (k * s + c) * (k * s + c));
+        (wrap_deg(ackermann + inner_deg), -slope)
+    }
+}
+
 fn angle_model(problem: &Problem, z: &[f64], lin: &FreeLinearization) -> (Vec<f64>, DMatrix<f64>) {
     let objective = problem.objective();
     let vehicle = objective.vehicle();
@@ -766,8 +785,8 @@ fn angle_model(problem: &Problem, z: &[f64], lin: &FreeLinearization) -> (Vec<f6
         let pose = linkage.pose(s, c);
         let outer_deg = linkage.outer_deg(&pose);
         let outer = outer_deg.to_radians();
-        let ackermann = vehicle.ackermann_outer_rad(inner).to_degrees();
-        eps.push(wrap_deg(ackermann - outer_deg));
+        let (error, derror_douter) = precision_error(vehicle, inner_deg, outer_deg);
+        eps.push(error);
         // d f / d delta_o of eq. 2.
         let slope = -(inner - outer).cos() - ratio * s * outer.cos();
         let slope = if slope.abs() < MIN_ANGLE_SLOPE {
@@ -777,7 +796,7 @@ fn angle_model(problem: &Problem, z: &[f64], lin: &FreeLinearization) -> (Vec<f6
         };
         for j in 0..n {
             let dangle = lin.linearization.jacobian[(k, j)] / slope;
-            slopes[(k, j)] = -dangle.to_degrees() * ranges[j];
+            slopes[(k, j)] = derror_douter * dangle.to_degrees() * ranges[j];
         }
     }
     (eps, slopes)
