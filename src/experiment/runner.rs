@@ -403,7 +403,8 @@ pub fn execute_run(manifest: &Manifest, run: &Run) -> (RunRecord, Vec<TraceRecor
 
 /// The improvements kept for `trace.csv`: in each log-spaced bin of evaluations
 /// (`floor(TRACE_ROWS_PER_DECADE * log10(evaluations))`) the last improvement, so a few dozen
-/// rows per run; then a final row at the run's total evaluations with its final best.
+/// rows per run; then a final row at the run's total evaluations with the run's result (for a
+/// minimax solver its preferred design, whose `F` may exceed the best `F` seen).
 pub fn thin_trace(outcome: &Outcome) -> Vec<TracePoint> {
     let bin = |evaluations: u64| {
         (TRACE_ROWS_PER_DECADE * (evaluations.max(1) as f64).log10()).floor() as i64
@@ -415,15 +416,75 @@ pub fn thin_trace(outcome: &Outcome) -> Vec<TracePoint> {
             _ => kept.push(*point),
         }
     }
-    if kept
-        .last()
-        .is_none_or(|last| last.evaluations < outcome.evaluations)
-    {
-        kept.push(TracePoint {
-            evaluations: outcome.evaluations,
-            objective: outcome.objective,
-            design: outcome.design,
-        });
+    let result = TracePoint {
+        evaluations: outcome.evaluations,
+        objective: outcome.objective,
+        design: outcome.design,
+    };
+    match kept.last_mut() {
+        Some(last) if last.evaluations == result.evaluations => *last = result,
+        _ => kept.push(result),
     }
     kept
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::StopReason;
+
+    fn point(evaluations: u64, objective: f64) -> TracePoint {
+        TracePoint {
+            evaluations,
+            objective,
+            design: [objective; 6],
+        }
+    }
+
+    #[test]
+    fn trace_keeps_the_last_improvement_per_log_bin_and_ends_with_the_result() {
+        // An improvement at every evaluation from 1 to 100000.
+        let trace: Vec<TracePoint> = (1..=100_000).map(|e| point(e, 1.0 / e as f64)).collect();
+        let outcome = Outcome {
+            design: [1e-5; 6],
+            objective: 1e-5,
+            evaluations: 100_000,
+            stop: StopReason::Budget,
+            trace,
+        };
+        let kept = thin_trace(&outcome);
+        // Five decades at eight bins each (1e5 itself falls in the last bin of the fifth decade,
+        // log10 rounding down there).
+        assert_eq!(kept.len(), 40);
+        let bin = |e: u64| (TRACE_ROWS_PER_DECADE * (e as f64).log10()).floor() as i64;
+        assert!(kept.windows(2).all(|w| w[0].evaluations < w[1].evaluations));
+        assert!(kept.windows(2).all(|w| w[0].objective > w[1].objective));
+        // Each kept row is the last improvement of its bin.
+        for row in &kept[..kept.len() - 1] {
+            assert_ne!(bin(row.evaluations), bin(row.evaluations + 1), "{row:?}");
+        }
+        assert_eq!(*kept.last().unwrap(), point(100_000, 1e-5));
+    }
+
+    #[test]
+    fn the_final_row_is_the_run_result_even_when_a_solver_preferred_another_point() {
+        let outcome = Outcome {
+            design: [7.0; 6],
+            objective: 0.5,
+            evaluations: 50,
+            stop: StopReason::Budget,
+            trace: vec![point(1, 2.0), point(50, 0.25)],
+        };
+        let kept = thin_trace(&outcome);
+        assert_eq!(kept.len(), 2);
+        assert_eq!(kept[1].design, [7.0; 6]);
+        assert_eq!(kept[1].objective, 0.5);
+        let later = Outcome {
+            evaluations: 80,
+            ..outcome
+        };
+        let kept = thin_trace(&later);
+        assert_eq!(kept.len(), 3);
+        assert_eq!((kept[2].evaluations, kept[2].objective), (80, 0.5));
+    }
 }

@@ -31,6 +31,7 @@ impl Solver for Chain {
                 ((budget as f64 * cumulative).round() as u64).min(budget)
             };
             evaluator.set_limit(limit.max(evaluator.used()));
+            evaluator.clear_preference();
             let output = stage.solve(evaluator, rng, &candidates);
             stop = output.stop;
             if !output.candidates.is_empty() {

@@ -253,6 +253,12 @@ impl<'a> Evaluator<'a> {
         self.preferred = Some((value, z.to_vec()));
     }
 
+    /// Forgets a stated preference: a chain calls it before each stage, so only the last stage's
+    /// preference decides the run's result.
+    pub fn clear_preference(&mut self) {
+        self.preferred = None;
+    }
+
     /// The run's result: the preferred point if a solver stated one, else the best.
     pub fn result(&self) -> Option<(f64, &[f64])> {
         self.preferred
