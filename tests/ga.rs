@@ -21,18 +21,11 @@ fn run_ga(settings: GaSettings, budget: u64, seed: u64) -> Outcome {
 
 #[test]
 fn same_seed_gives_the_same_run_and_another_seed_another_design() {
-    let a = run_ga(GaSettings::default(), 3_000, 7);
-    let b = run_ga(GaSettings::default(), 3_000, 7);
-    assert_eq!(bits(&a.design), bits(&b.design));
-    assert_eq!(a.evaluations, b.evaluations);
-    assert_eq!(a.trace, b.trace);
-    let c = run_ga(GaSettings::default(), 3_000, 8);
-    assert_ne!(bits(&a.design), bits(&c.design));
+    assert_reproducible(&ga(GaSettings::default()), 3_000);
 }
 
 #[test]
 fn budget_is_met_exactly_and_reported_exactly() {
-    let problem = paper_problem();
     // 1_037 is no multiple of anything the GA does per generation: the run stops mid-generation.
     for settings in [
         GaSettings::default(),
@@ -43,24 +36,8 @@ fn budget_is_met_exactly_and_reported_exactly() {
             ..GaSettings::default()
         },
     ] {
-        let solver = ga(settings);
-        let mut evaluator = Evaluator::new(&problem, 1_037);
-        let output = solver.solve(&mut evaluator, &mut rng(3), &[]);
-        assert_eq!(output.stop, StopReason::Budget);
-        assert_eq!(evaluator.used(), 1_037);
-        let outcome = run(&solver, &problem, 1_037, &mut rng(3));
-        assert_eq!(outcome.evaluations, evaluator.used());
-        // The best design was really evaluated: its objective is what the evaluator reported.
-        let objective = problem.objective().value(&outcome.design);
-        assert_eq!(objective.to_bits(), outcome.objective.to_bits());
-        // Candidates: distinct, in bounds, the evaluator's best first.
-        let (best, z) = evaluator.best().unwrap();
-        assert_eq!(output.candidates[0], z);
-        assert_eq!(best.to_bits(), outcome.objective.to_bits());
-        assert!(output.candidates.len() > 1 && output.candidates.len() <= 8);
-        for (i, c) in output.candidates.iter().enumerate() {
-            assert!(problem.contains(c));
-            assert!(!output.candidates[..i].contains(c));
+        for output in assert_exact_budgets(&ga(settings), &[1_037], 3) {
+            assert!(output.candidates.len() > 1 && output.candidates.len() <= 8);
         }
     }
 }

@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use steerbench::solve::nelder_mead::{NelderMead, NelderMeadSettings};
-use steerbench::solve::{Evaluator, Outcome, Solver, StopReason, run};
+use steerbench::solve::{Evaluator, Outcome, Solver, run};
 
 fn nm(settings: NelderMeadSettings) -> NelderMead {
     settings.validate().expect("valid settings");
@@ -23,39 +23,18 @@ fn run_nm(budget: u64, seed: u64) -> Outcome {
 
 #[test]
 fn same_seed_gives_the_same_run_and_another_seed_another_design() {
-    let a = run_nm(3_000, 7);
-    let b = run_nm(3_000, 7);
-    assert_eq!(bits(&a.design), bits(&b.design));
-    assert_eq!(a.evaluations, b.evaluations);
-    assert_eq!(a.trace, b.trace);
-    let c = run_nm(3_000, 8);
-    assert_ne!(bits(&a.design), bits(&c.design));
+    assert_reproducible(&nm(NelderMeadSettings::default()), 3_000);
 }
 
 #[test]
 fn budget_is_met_exactly_and_reported_exactly() {
-    let problem = paper_problem();
-    let solver = nm(NelderMeadSettings::default());
     // Odd budgets stop it inside an iteration (a shrink costs 6 evaluations) and inside the
     // initial simplex (7 evaluations).
-    for budget in [1, 4, 7, 1_003, 20_011] {
-        let mut evaluator = Evaluator::new(&problem, budget);
-        let output = solver.solve(&mut evaluator, &mut rng(5), &[]);
-        assert_eq!(output.stop, StopReason::Budget);
-        assert_eq!(evaluator.used(), budget, "budget {budget}");
-        let outcome = run(&solver, &problem, budget, &mut rng(5));
-        assert_eq!(outcome.evaluations, budget);
-        // The best was really evaluated, inside the box.
-        assert!(problem.contains(&problem.free_part(&outcome.design)));
-        let objective = problem.objective().value(&outcome.design);
-        assert_eq!(objective.to_bits(), outcome.objective.to_bits());
-        let (_, z) = evaluator.best().unwrap();
-        assert_eq!(output.candidates[0], z);
-        for (i, c) in output.candidates.iter().enumerate() {
-            assert!(problem.contains(c));
-            assert!(!output.candidates[..i].contains(c));
-        }
-    }
+    assert_exact_budgets(
+        &nm(NelderMeadSettings::default()),
+        &[1, 4, 7, 1_003, 20_011],
+        5,
+    );
 }
 
 #[test]

@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use steerbench::solve::pso::{Pso, PsoSettings};
-use steerbench::solve::{Evaluator, Outcome, Solver, StopReason, run};
+use steerbench::solve::{Evaluator, Outcome, Solver, run};
 
 fn pso(settings: PsoSettings) -> Pso {
     settings.validate().expect("valid settings");
@@ -23,36 +23,15 @@ fn run_pso(budget: u64, seed: u64) -> Outcome {
 
 #[test]
 fn same_seed_gives_the_same_run_and_another_seed_another_design() {
-    let a = run_pso(3_000, 7);
-    let b = run_pso(3_000, 7);
-    assert_eq!(bits(&a.design), bits(&b.design));
-    assert_eq!(a.evaluations, b.evaluations);
-    assert_eq!(a.trace, b.trace);
-    let c = run_pso(3_000, 8);
-    assert_ne!(bits(&a.design), bits(&c.design));
+    assert_reproducible(&pso(PsoSettings::default()), 3_000);
 }
 
 #[test]
 fn budget_is_met_exactly_and_reported_exactly() {
-    let problem = paper_problem();
-    let solver = pso(PsoSettings::default());
     // Inside the initial swarm (40), at an iteration's end, inside an iteration.
-    for budget in [1, 39, 80, 1_013, 20_011] {
-        let mut evaluator = Evaluator::new(&problem, budget);
-        let output = solver.solve(&mut evaluator, &mut rng(5), &[]);
-        assert_eq!(output.stop, StopReason::Budget);
-        assert_eq!(evaluator.used(), budget, "budget {budget}");
-        let outcome = run(&solver, &problem, budget, &mut rng(5));
-        assert_eq!(outcome.evaluations, budget);
-        let objective = problem.objective().value(&outcome.design);
-        assert_eq!(objective.to_bits(), outcome.objective.to_bits());
-        let (_, z) = evaluator.best().unwrap();
-        assert_eq!(output.candidates[0], z);
+    let budgets = [1, 39, 80, 1_013, 20_011];
+    for output in assert_exact_budgets(&pso(PsoSettings::default()), &budgets, 5) {
         assert!(output.candidates.len() <= 8);
-        for (i, c) in output.candidates.iter().enumerate() {
-            assert!(problem.contains(c));
-            assert!(!output.candidates[..i].contains(c));
-        }
     }
 }
 

@@ -75,3 +75,52 @@ pub fn paper_problem() -> steerbench::solve::Problem {
 pub fn bits(x: &[f64]) -> Vec<u64> {
     x.iter().map(|v| v.to_bits()).collect()
 }
+
+/// The solver contract of `steerbench::solve`: the same seed gives the same run (design bits,
+/// evaluations, trace), another seed another design.
+pub fn assert_reproducible(solver: &dyn steerbench::solve::Solver, budget: u64) {
+    use steerbench::solve::run;
+    let problem = paper_problem();
+    let a = run(solver, &problem, budget, &mut rng(7));
+    let b = run(solver, &problem, budget, &mut rng(7));
+    assert_eq!(bits(&a.design), bits(&b.design));
+    assert_eq!(a.evaluations, b.evaluations);
+    assert_eq!(a.trace, b.trace);
+    let c = run(solver, &problem, budget, &mut rng(8));
+    assert_ne!(bits(&a.design), bits(&c.design));
+}
+
+/// The solver contract on budgets: with each budget the solver stops on exactly that many
+/// evaluations and `run` reports them; the reported design was really evaluated (its objective is
+/// the reported one); the candidates are distinct, in the bounds, the evaluator's best first.
+/// Returns the solver's outputs, for checks of its own.
+pub fn assert_exact_budgets(
+    solver: &dyn steerbench::solve::Solver,
+    budgets: &[u64],
+    seed: u64,
+) -> Vec<steerbench::solve::SolverOutput> {
+    use steerbench::solve::{Evaluator, StopReason, run};
+    let problem = paper_problem();
+    budgets
+        .iter()
+        .map(|&budget| {
+            let mut evaluator = Evaluator::new(&problem, budget);
+            let output = solver.solve(&mut evaluator, &mut rng(seed), &[]);
+            assert_eq!(output.stop, StopReason::Budget);
+            assert_eq!(evaluator.used(), budget, "budget {budget}");
+            let outcome = run(solver, &problem, budget, &mut rng(seed));
+            assert_eq!(outcome.evaluations, budget);
+            assert!(problem.contains(&problem.free_part(&outcome.design)));
+            let objective = problem.objective().value(&outcome.design);
+            assert_eq!(objective.to_bits(), outcome.objective.to_bits());
+            let (best, z) = evaluator.best().unwrap();
+            assert_eq!(best.to_bits(), outcome.objective.to_bits());
+            assert_eq!(output.candidates[0], z);
+            for (i, c) in output.candidates.iter().enumerate() {
+                assert!(problem.contains(c));
+                assert!(!output.candidates[..i].contains(c));
+            }
+            output
+        })
+        .collect()
+}
