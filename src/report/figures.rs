@@ -11,7 +11,7 @@ use super::stats;
 use super::tables::configuration_label;
 use super::{Group, Results, attempt, configuration_slug, design_of};
 use crate::experiment::records::RunRecord;
-use crate::model::{Configuration, Linkage, metrics};
+use crate::model::{Configuration, Linkage, Sweep, metrics};
 
 /// Okabe–Ito colours (colour-blind safe), one per solver in manifest order.
 const PALETTE: [RGBColor; 8] = [
@@ -59,13 +59,19 @@ pub fn all(results: &Results) -> Result<Vec<(String, String)>, String> {
         ));
     }
     if let Some((configuration, run)) = results.best_overall() {
+        // Figs. 6 and 7 read the same sweep of the same design: sweep it once.
+        let sweep = metrics::sweep(
+            &results.objective(configuration),
+            &design_of(run),
+            results.manifest.objective.sweep_points,
+        );
         out.push((
             "error.svg".into(),
-            error_figure(results, configuration, run)?,
+            error_figure(results, configuration, run, &sweep)?,
         ));
         out.push((
             "delta.svg".into(),
-            delta_figure(results, configuration, run)?,
+            delta_figure(results, configuration, run, &sweep)?,
         ));
         out.push((
             "linkage.svg".into(),
@@ -431,13 +437,8 @@ fn error_figure(
     results: &Results,
     configuration: Configuration,
     run: &RunRecord,
+    sweep: &Sweep,
 ) -> Result<String, String> {
-    let objective = results.objective(configuration);
-    let sweep = metrics::sweep(
-        &objective,
-        &design_of(run),
-        results.manifest.objective.sweep_points,
-    );
     let curve = |points: &[crate::model::SweepPoint]| -> Vec<(f64, f64)> {
         points.iter().map(|p| (p.inner_deg, p.error_deg)).collect()
     };
@@ -467,13 +468,8 @@ fn delta_figure(
     results: &Results,
     configuration: Configuration,
     run: &RunRecord,
+    sweep: &Sweep,
 ) -> Result<String, String> {
-    let objective = results.objective(configuration);
-    let sweep = metrics::sweep(
-        &objective,
-        &design_of(run),
-        results.manifest.objective.sweep_points,
-    );
     let left_delta = sweep.left.iter().map(|p| (p.inner_deg, p.delta_deg()));
     let ackermann = sweep
         .left
