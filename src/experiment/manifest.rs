@@ -694,7 +694,7 @@ fn find_key(text: &str, key: &str) -> Option<usize> {
 }
 
 /// The field a toml/serde message names, e.g. "unknown field `foo`" -> `foo`.
-fn field_of_message(message: &str) -> Option<String> {
+pub(crate) fn field_of_message(message: &str) -> Option<String> {
     let start = message.find('`')? + 1;
     let end = start + message[start..].find('`')?;
     Some(message[start..end].to_string())

@@ -10,7 +10,7 @@ use super::manifest;
 use super::plan::{Shard, plan};
 use super::provenance::{Provenance, now_utc};
 use super::records::{self, RunRecord, TraceRecord};
-use super::runner::RunError;
+use super::runner::{RunError, io};
 
 /// Merges finished shard folders into `out` (which must not hold results unless `force`).
 /// Returns the number of runs merged.
@@ -98,13 +98,15 @@ pub fn merge(out: &Path, shards: &[PathBuf], force: bool) -> Result<usize, RunEr
             out.display()
         )));
     }
-    fs::create_dir_all(out).map_err(|e| RunError::Io(format!("{}: {e}", out.display())))?;
-    let io =
-        |path: PathBuf| move |e: std::io::Error| RunError::Io(format!("{}: {e}", path.display()));
-    fs::write(out.join("manifest.toml"), &manifest.source)
-        .map_err(io(out.join("manifest.toml")))?;
-    records::write_atomic(&out.join("trace.csv"), &traces).map_err(io(out.join("trace.csv")))?;
-    records::write_atomic(&out.join("runs.csv"), &runs).map_err(io(out.join("runs.csv")))?;
+    fs::create_dir_all(out).map_err(io(out))?;
+    let (manifest_copy, trace_csv, runs_csv) = (
+        out.join("manifest.toml"),
+        out.join("trace.csv"),
+        out.join("runs.csv"),
+    );
+    fs::write(&manifest_copy, &manifest.source).map_err(io(&manifest_copy))?;
+    records::write_atomic(&trace_csv, &traces).map_err(io(&trace_csv))?;
+    records::write_atomic(&runs_csv, &runs).map_err(io(&runs_csv))?;
     let merged = Provenance {
         shard: Shard::WHOLE.to_string(),
         runs: expected,
@@ -118,6 +120,6 @@ pub fn merge(out: &Path, shards: &[PathBuf], force: bool) -> Result<usize, RunEr
         merged_from: shards.iter().map(|d| d.display().to_string()).collect(),
         ..first.clone()
     };
-    merged.write(out).map_err(io(out.to_path_buf()))?;
+    merged.write(out).map_err(io(out))?;
     Ok(expected)
 }

@@ -69,7 +69,8 @@ impl std::fmt::Display for RunError {
     }
 }
 
-fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
+/// Maps an I/O error on `path` to a [`RunError::Io`] naming the path.
+pub(crate) fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     move |e| RunError::Io(format!("{}: {e}", path.display()))
 }
 

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::de::DeserializeOwned;
 
-use super::manifest::{Context, ManifestError, SolverEntry};
+use super::manifest::{Context, ManifestError, SolverEntry, field_of_message};
 use crate::solve::Solver;
 use crate::solve::chain::Chain;
 use crate::solve::ga::{Ga, GaSettings};
@@ -88,7 +88,7 @@ fn settings<T: DeserializeOwned>(
         .try_into()
         .map_err(|e: toml::de::Error| {
             let message = e.message().trim().to_string();
-            let key = backticked(&message)
+            let key = field_of_message(&message)
                 .filter(|k| entry.settings.contains_key(k.as_str()))
                 .or_else(|| failing_key::<T>(&entry.settings));
             match key {
@@ -194,12 +194,6 @@ fn chain(
         stages,
         shares: raw.shares,
     })
-}
-
-fn backticked(message: &str) -> Option<String> {
-    let start = message.find('`')? + 1;
-    let end = start + message[start..].find('`')?;
-    Some(message[start..end].to_string())
 }
 
 impl SolverSpec {
