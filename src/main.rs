@@ -222,12 +222,7 @@ fn print_summary(manifest: &manifest::Manifest, summary: &runner::Summary) {
         summary.evaluations as f64 / seconds.max(1e-9)
     );
     println!("best max structural error per solver (status ok, over all configurations):");
-    let standalone = manifest
-        .solvers
-        .iter()
-        .zip(&manifest.solver_tables)
-        .filter(|(_, table)| table.standalone);
-    for (spec, _) in standalone {
+    for spec in manifest.standalone_solvers().map(|i| &manifest.solvers[i]) {
         let best = summary
             .records
             .iter()

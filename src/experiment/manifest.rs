@@ -130,6 +130,14 @@ pub struct Manifest {
     pub source: String,
 }
 
+impl Manifest {
+    /// Indices (into [`Manifest::solvers`]) of the solvers that run on their own, in manifest
+    /// order: all but the chain-stage-only ones (`standalone = false`).
+    pub fn standalone_solvers(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.solvers.len()).filter(|&i| self.solver_tables[i].standalone)
+    }
+}
+
 /// The kinds of solver a `[[solver]]` table may name.
 pub const SOLVER_KINDS: [&str; 5] = ["ga", "nelder_mead", "pso", "sqp", "chain"];
 

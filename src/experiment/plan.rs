@@ -29,9 +29,7 @@ pub fn plan(manifest: &Manifest) -> Vec<Run> {
     for configuration in manifest.configurations.to_vec() {
         for replicate in 0..manifest.replicates {
             let seed = run_seed(manifest.seed, configuration, replicate);
-            let standalone =
-                (0..manifest.solvers.len()).filter(|&i| manifest.solver_tables[i].standalone);
-            for solver in standalone {
+            for solver in manifest.standalone_solvers() {
                 runs.push(Run {
                     index: runs.len(),
                     solver,
