@@ -129,23 +129,5 @@ fn validation_rejects_each_setting_at_its_edge() {
 #[test]
 #[ignore]
 fn measure_ten_seeds_at_the_paper_budget() {
-    let problem = paper_problem();
-    for seed in 0..10 {
-        let t = std::time::Instant::now();
-        let outcome = run(
-            &pso(PsoSettings::default()),
-            &problem,
-            100_000,
-            &mut rng(seed),
-        );
-        let m = steerbench::model::metrics::evaluate(problem.objective(), &outcome.design, 401);
-        println!(
-            "seed {seed}: F = {:.4e}, max_err = {:.4} deg, {}, last improvement at {}, {:.1} ms",
-            outcome.objective,
-            m.max_err_deg,
-            m.status.as_str(),
-            outcome.trace.last().unwrap().evaluations,
-            t.elapsed().as_secs_f64() * 1e3
-        );
-    }
+    print_paper_budget_runs(&pso(PsoSettings::default()), 0..10);
 }

@@ -124,3 +124,26 @@ pub fn assert_exact_budgets(
         })
         .collect()
 }
+
+/// Prints, for each seed, a run of `solver` on the paper problem at the paper's budget of 1e5:
+/// its objective, max structural error, status, last improvement and wall time. For the
+/// `#[ignore]`d measurement tests, run with `--ignored --nocapture` in release.
+pub fn print_paper_budget_runs(
+    solver: &dyn steerbench::solve::Solver,
+    seeds: std::ops::Range<u64>,
+) {
+    let problem = paper_problem();
+    for seed in seeds {
+        let t = std::time::Instant::now();
+        let outcome = steerbench::solve::run(solver, &problem, 100_000, &mut rng(seed));
+        let m = steerbench::model::metrics::evaluate(problem.objective(), &outcome.design, 401);
+        println!(
+            "seed {seed}: F = {:.4e}, max_err = {:.4} deg, {}, last improvement at {}, {:.1} ms",
+            outcome.objective,
+            m.max_err_deg,
+            m.status.as_str(),
+            outcome.trace.last().map_or(0, |p| p.evaluations),
+            t.elapsed().as_secs_f64() * 1e3
+        );
+    }
+}
