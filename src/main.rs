@@ -1,6 +1,11 @@
 //! The `steerbench` binary: parse the command line, call the library, map errors to exit codes
 //! (0 success, 1 failure while running, 2 bad input).
+//!
+//! Everything meant for standard output is assembled into one string and written by [`emit`], so
+//! a reader that closes the pipe early (`| head`) ends the output quietly instead of a panic.
 
+use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -44,9 +49,10 @@ enum Command {
         /// The results folder.
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Worker threads (default: one per core); results do not depend on it.
-        #[arg(long, default_value_t = 0)]
-        threads: usize,
+        /// Worker threads, from 1 to the cores available [default: one per core]; results do not
+        /// depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
         /// Run only the K-th of N disjoint parts of the plan, e.g. 2/4.
         #[arg(long)]
         shard: Option<String>,
@@ -56,6 +62,9 @@ enum Command {
         /// Replace the results in an existing folder.
         #[arg(long)]
         force: bool,
+        /// Resume a folder written by another steerbench version or commit (both are recorded).
+        #[arg(long)]
+        allow_mixed_versions: bool,
         /// Stop after this many runs as if interrupted (for testing --resume).
         #[arg(long, hide = true)]
         stop_after: Option<usize>,
@@ -81,6 +90,9 @@ enum Command {
         /// Replace the results in an existing folder.
         #[arg(long)]
         force: bool,
+        /// Merge shards written by different steerbench versions or commits (all are recorded).
+        #[arg(long)]
+        allow_mixed_versions: bool,
         /// The shard folders.
         #[arg(required = true)]
         shards: Vec<PathBuf>,
@@ -101,6 +113,29 @@ impl Failure {
             message: message.into(),
         }
     }
+
+    /// A failure while running (reading or writing): exit status 1.
+    fn io(message: impl Into<String>) -> Failure {
+        Failure {
+            status: 1,
+            message: message.into(),
+        }
+    }
+}
+
+/// Writes `text` to standard output. A closed pipe (the reader has all it wanted) is not a
+/// failure; any other write error is (exit status 1).
+fn emit(text: &str) -> Result<(), Failure> {
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(Failure::io(format!("writing to standard output: {e}")))
+        }
+        _ => Ok(()),
+    }
 }
 
 fn main() -> ExitCode {
@@ -118,25 +153,39 @@ fn main() -> ExitCode {
             shard,
             resume,
             force,
+            allow_mixed_versions,
             stop_after,
         }) => run(
             &manifest,
             out,
             threads,
             shard.as_deref(),
-            (resume, force),
+            Folder {
+                resume,
+                force,
+                allow_mixed_versions,
+            },
             stop_after,
         ),
-        Some(Command::Merge { out, force, shards }) => merge(&out, &shards, force),
+        Some(Command::Merge {
+            out,
+            force,
+            allow_mixed_versions,
+            shards,
+        }) => merge(&out, &shards, force, allow_mixed_versions),
         Some(Command::Report { dir }) => report(&dir),
         Some(Command::Compare { dir, solvers }) => compare(&dir, &solvers),
         // The main job: the paper's experiment, continued where an earlier invocation stopped.
         None => run(
             Path::new(PAPER_MANIFEST),
             None,
-            0,
             None,
-            (true, false),
+            None,
+            Folder {
+                resume: true,
+                force: false,
+                allow_mixed_versions: false,
+            },
             None,
         ),
     };
@@ -156,19 +205,40 @@ impl From<RunError> for Failure {
     fn from(e: RunError) -> Failure {
         match e {
             RunError::Input(message) => Failure::input(message),
-            RunError::Io(message) => Failure { status: 1, message },
+            RunError::Io(message) => Failure::io(message),
         }
+    }
+}
+
+/// What `run` may do with an existing results folder.
+struct Folder {
+    resume: bool,
+    force: bool,
+    allow_mixed_versions: bool,
+}
+
+/// The worker threads: `--threads` if given (1 to the cores available: more only time-slice the
+/// same cores), else one per core.
+fn worker_threads(threads: Option<usize>) -> Result<usize, Failure> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    match threads {
+        None => Ok(cores),
+        Some(n) if (1..=cores).contains(&n) => Ok(n),
+        Some(n) => Err(Failure::input(format!(
+            "--threads: {n} is not between 1 and the {cores} cores available"
+        ))),
     }
 }
 
 fn run(
     manifest_path: &Path,
     out: Option<PathBuf>,
-    threads: usize,
+    threads: Option<usize>,
     shard: Option<&str>,
-    (resume, force): (bool, bool),
+    folder: Folder,
     stop_after: Option<usize>,
 ) -> Result<(), Failure> {
+    let threads = worker_threads(threads)?;
     let shard: Shard = match shard {
         None => Shard::WHOLE,
         Some(s) => s
@@ -189,31 +259,34 @@ fn run(
         out,
         threads,
         shard,
-        resume: resume && !force,
-        force,
+        resume: folder.resume && !folder.force,
+        force: folder.force,
+        allow_mixed_versions: folder.allow_mixed_versions,
         progress: true,
         stop_after,
     };
     let summary = runner::execute(&manifest, &options)?;
     if summary.records.is_empty() && summary.executed > 0 {
-        println!(
-            "stopped after {} runs as asked; continue with --resume",
+        return emit(&format!(
+            "stopped after {} runs as asked; continue with --resume\n",
             summary.executed
-        );
-        return Ok(());
+        ));
     }
-    print_summary(&manifest, &summary);
-    println!(
+    let mut text = summary_text(&manifest, &summary);
+    let _ = writeln!(
+        text,
         "tables and figures: steerbench report {}",
         summary.out.display()
     );
-    Ok(())
+    emit(&text)
 }
 
 /// Where the results are and the best max error per solver.
-fn print_summary(manifest: &manifest::Manifest, summary: &runner::Summary) {
+fn summary_text(manifest: &manifest::Manifest, summary: &runner::Summary) -> String {
+    let mut text = String::new();
     let seconds = summary.wall.as_secs_f64();
-    println!(
+    let _ = writeln!(
+        text,
         "results: {} ({} runs, {} executed now in {:.1} s, {:.3e} evaluations/s)",
         summary.out.display(),
         summary.records.len(),
@@ -221,30 +294,35 @@ fn print_summary(manifest: &manifest::Manifest, summary: &runner::Summary) {
         seconds,
         summary.evaluations as f64 / seconds.max(1e-9)
     );
-    println!("best max structural error per solver (status ok, over all configurations):");
+    text.push_str("best max structural error per solver (status ok, over all configurations):\n");
     for spec in manifest.standalone_solvers().map(|i| &manifest.solvers[i]) {
         let best = summary
             .records
             .iter()
             .filter(|r| r.solver == spec.name && r.status == Status::Ok)
             .min_by(|a, b| a.max_err_deg.total_cmp(&b.max_err_deg));
-        match best {
-            Some(r) => println!(
+        let _ = match best {
+            Some(r) => writeln!(
+                text,
                 "  {:<16} {:>9.4} deg  ({},{},{}) replicate {}",
                 spec.name, r.max_err_deg, r.t1, r.t2, r.t3, r.replicate
             ),
-            None => println!("  {:<16}   no run with status ok", spec.name),
-        }
+            None => writeln!(text, "  {:<16}   no run with status ok", spec.name),
+        };
     }
+    text
 }
 
 fn report(dir: &Path) -> Result<(), Failure> {
-    let files = steerbench::report::report(dir).map_err(Failure::input)?;
-    println!("wrote {} files under {}", files.len(), dir.display());
+    // The folder is read first, so that what is wrong with it is bad input (exit 2) and what
+    // fails afterwards, writing the report, a failure while running (exit 1).
+    steerbench::report::Results::load(dir).map_err(Failure::input)?;
+    let files = steerbench::report::report(dir).map_err(Failure::io)?;
+    let mut text = format!("wrote {} files under {}\n", files.len(), dir.display());
     for file in files {
-        println!("  {}", file.display());
+        let _ = writeln!(text, "  {}", file.display());
     }
-    Ok(())
+    emit(&text)
 }
 
 fn compare(dir: &Path, solvers: &[String]) -> Result<(), Failure> {
@@ -255,18 +333,21 @@ fn compare(dir: &Path, solvers: &[String]) -> Result<(), Failure> {
         )));
     };
     let text = steerbench::report::compare(dir, a, b).map_err(Failure::input)?;
-    print!("{text}");
-    Ok(())
+    emit(&text)
 }
 
-fn merge(out: &Path, shards: &[PathBuf], force: bool) -> Result<(), Failure> {
-    let runs = steerbench::experiment::merge::merge(out, shards, force)?;
-    println!(
-        "merged {runs} runs from {} shards into {}",
+fn merge(
+    out: &Path,
+    shards: &[PathBuf],
+    force: bool,
+    allow_mixed_versions: bool,
+) -> Result<(), Failure> {
+    let runs = steerbench::experiment::merge::merge(out, shards, force, allow_mixed_versions)?;
+    emit(&format!(
+        "merged {runs} runs from {} shards into {}\n",
         shards.len(),
         out.display()
-    );
-    Ok(())
+    ))
 }
 
 fn evaluate(design: &str, config: &str, manifest: Option<PathBuf>) -> Result<(), Failure> {
@@ -274,21 +355,28 @@ fn evaluate(design: &str, config: &str, manifest: Option<PathBuf>) -> Result<(),
     let configuration: Configuration = config
         .parse()
         .map_err(|e| Failure::input(format!("--config: {e}")))?;
-    let (vehicle, settings) = match manifest {
+    let (vehicle, settings, bounds, fixed) = match manifest {
         Some(path) => {
             let m = manifest::load(&path).map_err(|e| Failure::input(e.to_string()))?;
-            (m.vehicle, m.objective)
+            (m.vehicle, m.objective, m.bounds, m.fixed)
         }
-        None => (Vehicle::default(), ObjectiveSettings::default()),
+        None => (
+            Vehicle::default(),
+            ObjectiveSettings::default(),
+            manifest::Bounds::default(),
+            Default::default(),
+        ),
     };
+    manifest::check_design(&x, &bounds, &fixed)
+        .map_err(|e| Failure::input(format!("--design: {e}")))?;
     let objective = Objective::new(vehicle, &settings, configuration);
     let metrics = metrics::evaluate(&objective, &x, settings.sweep_points);
-    let mut writer = csv::Writer::from_writer(std::io::stdout().lock());
+    let mut writer = csv::Writer::from_writer(Vec::new());
     writer
         .serialize(metrics)
-        .and_then(|()| writer.flush().map_err(csv::Error::from))
-        .map_err(|e| Failure {
-            status: 1,
-            message: format!("writing to standard output: {e}"),
-        })
+        .map_err(|e| Failure::io(format!("formatting the row: {e}")))?;
+    let bytes = writer
+        .into_inner()
+        .map_err(|e| Failure::io(format!("formatting the row: {e}")))?;
+    emit(&String::from_utf8_lossy(&bytes))
 }

@@ -13,7 +13,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::solvers::{self, SolverSpec};
-use crate::model::design::{N_VARS, VARIABLE_NAMES, variable_index};
+use crate::model::design::{Design, N_VARS, VARIABLE_NAMES, variable_index};
 use crate::model::{Configuration, ObjectiveSettings, Pivot, Turns, Vehicle};
 
 /// A manifest that could not be read: where and why.
@@ -51,6 +51,37 @@ pub struct Bounds {
     pub lower: [f64; N_VARS],
     /// Upper bounds `L_s`.
     pub upper: [f64; N_VARS],
+}
+
+/// Index of `e`: the variables before it (`a`, `b`, `c`, `d`) are lengths, `e` and `beta` may be
+/// negative.
+const E: usize = 4;
+
+/// Checks a design given by hand (`evaluate --design`) against the bounds and the fixed variables
+/// of a manifest: `F` is defined on the bounds' box (eq. 16), and a fixed variable has its fixed
+/// value.
+pub fn check_design(
+    x: &Design,
+    bounds: &Bounds,
+    fixed: &BTreeMap<usize, f64>,
+) -> Result<(), String> {
+    for (i, name) in VARIABLE_NAMES.iter().enumerate() {
+        if let Some(&value) = fixed.get(&i)
+            && x[i] != value
+        {
+            return Err(format!(
+                "{name} = {} but the manifest fixes {name} = {value}",
+                x[i]
+            ));
+        }
+        if !(x[i] >= bounds.lower[i] && x[i] <= bounds.upper[i]) {
+            return Err(format!(
+                "{name} = {:?} lies outside its bounds [{}, {}]",
+                x[i], bounds.lower[i], bounds.upper[i]
+            ));
+        }
+    }
+    Ok(())
 }
 
 impl Default for Bounds {
@@ -157,11 +188,36 @@ struct RawManifest {
 }
 
 /// A whole number, written as an integer or as a float with no fraction (`budget = 1e5`).
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(untagged)]
+#[derive(Debug, Clone, Copy)]
 enum Count {
     Integer(i64),
     Float(f64),
+}
+
+impl<'de> Deserialize<'de> for Count {
+    /// By hand rather than `#[serde(untagged)]`, whose error ("did not match any variant of
+    /// untagged enum") names neither the value nor what is expected.
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Count, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = Count;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a whole number")
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<Count, E> {
+                Ok(Count::Integer(v))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Count, E> {
+                i64::try_from(v)
+                    .map(Count::Integer)
+                    .map_err(|_| E::custom(format!("{v} is too large")))
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<Count, E> {
+                Ok(Count::Float(v))
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
 }
 
 impl Count {
@@ -223,6 +279,8 @@ pub fn load(path: &Path) -> Result<Manifest, ManifestError> {
 /// Parses and validates manifest text; `path` names it in errors.
 pub fn parse(path: &Path, source: &str) -> Result<Manifest, ManifestError> {
     let ctx = Context { path, source };
+    // Syntax first, so that a syntax error is not reported as a field's.
+    toml::from_str::<toml::Table>(source).map_err(|e| ctx.syntax_error(&e))?;
     let raw: RawManifest = toml::from_str(source).map_err(|e| ctx.toml_error(&e))?;
     ctx.validate(raw)
 }
@@ -278,8 +336,27 @@ impl<'a> Context<'a> {
         self.error(offset..offset, field, message)
     }
 
+    /// A TOML syntax error: where it is, and no field.
+    fn syntax_error(&self, e: &toml::de::Error) -> ManifestError {
+        ManifestError {
+            path: self.path.to_path_buf(),
+            location: e.span().map(|s| self.line_column(s.start)),
+            field: None,
+            message: format!("TOML syntax: {}", e.message().trim()),
+        }
+    }
+
     fn toml_error(&self, e: &toml::de::Error) -> ManifestError {
         let message = e.message().trim().to_string();
+        if message.starts_with("missing field") {
+            // serde locates a missing field at the table that lacks it, not at any key.
+            return ManifestError {
+                path: self.path.to_path_buf(),
+                location: None,
+                field: field_of_message(&message),
+                message: format!("{message} (required)"),
+            };
+        }
         let field = e
             .span()
             .and_then(|span| self.key_at(span.start))
@@ -497,6 +574,16 @@ impl<'a> Context<'a> {
         }
         if let Some(v) = &raw.upper {
             bounds.upper = six(v, "bounds.upper")?;
+        }
+        if let (Some(v), Some(i)) = (&raw.lower, (0..E).find(|&i| bounds.lower[i] <= 0.0)) {
+            return Err(self.error(
+                v.span(),
+                "bounds.lower",
+                format!(
+                    "lower bound {} of {} must be positive: {} is a length",
+                    bounds.lower[i], VARIABLE_NAMES[i], VARIABLE_NAMES[i]
+                ),
+            ));
         }
         if let Some(i) = (0..N_VARS).find(|&i| bounds.lower[i] >= bounds.upper[i]) {
             let span = raw

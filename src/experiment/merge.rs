@@ -6,15 +6,22 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 
+use super::atomic;
 use super::manifest;
 use super::plan::{Shard, plan};
-use super::provenance::{Provenance, now_utc};
+use super::provenance::{Provenance, mixed_versions, now_utc};
 use super::records::{self, RunRecord, TraceRecord};
-use super::runner::{RunError, io};
+use super::runner::{RunError, check_same_version, claim_folder, io};
 
-/// Merges finished shard folders into `out` (which must not hold results unless `force`).
-/// Returns the number of runs merged.
-pub fn merge(out: &Path, shards: &[PathBuf], force: bool) -> Result<usize, RunError> {
+/// Merges finished shard folders into `out` (which must not hold results unless `force`, and must
+/// not be any other non-empty folder). Shards written by different code are refused unless
+/// `allow_mixed_versions`, which records every version. Returns the number of runs merged.
+pub fn merge(
+    out: &Path,
+    shards: &[PathBuf],
+    force: bool,
+    allow_mixed_versions: bool,
+) -> Result<usize, RunError> {
     if shards.is_empty() {
         return Err(RunError::Input(
             "merge needs at least one shard folder".into(),
@@ -43,6 +50,13 @@ pub fn merge(out: &Path, shards: &[PathBuf], force: bool) -> Result<usize, RunEr
                 &first.manifest_sha256[..12]
             )));
         }
+        check_same_version(
+            dir,
+            p,
+            &first.version(),
+            &shards[0].display().to_string(),
+            allow_mixed_versions,
+        )?;
     }
     let mut seen_shards = BTreeMap::new();
     for (dir, p) in shards.iter().zip(&provenances) {
@@ -92,19 +106,14 @@ pub fn merge(out: &Path, shards: &[PathBuf], force: bool) -> Result<usize, RunEr
         )));
     }
 
-    if out.join("provenance.toml").exists() && !force {
-        return Err(RunError::Input(format!(
-            "{}: already holds results; use --force to replace them (nothing was changed)",
-            out.display()
-        )));
-    }
+    claim_folder(out, force, "use --force to replace them")?;
     fs::create_dir_all(out).map_err(io(out))?;
     let (manifest_copy, trace_csv, runs_csv) = (
         out.join("manifest.toml"),
         out.join("trace.csv"),
         out.join("runs.csv"),
     );
-    fs::write(&manifest_copy, &manifest.source).map_err(io(&manifest_copy))?;
+    atomic::write(&manifest_copy, manifest.source.as_bytes()).map_err(io(&manifest_copy))?;
     records::write_atomic(&trace_csv, &traces).map_err(io(&trace_csv))?;
     records::write_atomic(&runs_csv, &runs).map_err(io(&runs_csv))?;
     let merged = Provenance {
@@ -118,6 +127,7 @@ pub fn merge(out: &Path, shards: &[PathBuf], force: bool) -> Result<usize, RunEr
         finished: now_utc(),
         invocations: provenances.iter().map(|p| p.invocations).sum(),
         merged_from: shards.iter().map(|d| d.display().to_string()).collect(),
+        mixed_versions: mixed_versions(&provenances),
         ..first.clone()
     };
     merged.write(out).map_err(io(out))?;

@@ -7,6 +7,8 @@ use std::time::{SystemTime, UNIX_EPOCH};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+use super::atomic;
+
 /// `provenance.toml` of a results folder.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -38,6 +40,22 @@ pub struct Provenance {
     /// For a merged folder: the shard folders it was merged from.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub merged_from: Vec<String>,
+    /// When resumes or merged shards ran different code (`--allow-mixed-versions`): every
+    /// `crate_version (git_commit)` that wrote part of the folder, in the order first seen;
+    /// empty when one version wrote it all.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub mixed_versions: Vec<String>,
+}
+
+/// The versions of `folders` joined, each once, in order; empty when there is only one.
+pub fn mixed_versions<'a>(folders: impl IntoIterator<Item = &'a Provenance>) -> Vec<String> {
+    let mut all: Vec<String> = Vec::new();
+    for version in folders.into_iter().flat_map(Provenance::versions) {
+        if !all.contains(&version) {
+            all.push(version);
+        }
+    }
+    if all.len() > 1 { all } else { Vec::new() }
 }
 
 /// Hex SHA-256 of a text.
@@ -95,12 +113,24 @@ impl Provenance {
         toml::from_str(&text).map_err(|e| format!("{}: {}", path.display(), e.message()))
     }
 
-    /// Writes `provenance.toml` atomically.
+    /// Writes `provenance.toml` atomically and durably ([`atomic::write`]).
     pub fn write(&self, dir: &Path) -> std::io::Result<()> {
         let text = toml::to_string(self).map_err(std::io::Error::other)?;
-        let tmp = dir.join("provenance.toml.tmp");
-        std::fs::write(&tmp, text)?;
-        std::fs::rename(tmp, dir.join("provenance.toml"))
+        atomic::write(&dir.join("provenance.toml"), text.as_bytes())
+    }
+
+    /// `crate_version (git_commit)` of the code that wrote this folder.
+    pub fn version(&self) -> String {
+        format!("{} ({})", self.crate_version, self.git_commit)
+    }
+
+    /// Every version that wrote part of this folder, in the order first seen.
+    pub fn versions(&self) -> Vec<String> {
+        if self.mixed_versions.is_empty() {
+            vec![self.version()]
+        } else {
+            self.mixed_versions.clone()
+        }
     }
 }
 

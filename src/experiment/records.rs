@@ -1,12 +1,11 @@
 //! The rows of `runs.csv` and `trace.csv` (SPEC §6): tidy, one observation per row, columns named
 //! so that pandas and R read them as they are.
 
-use std::fs;
-use std::io::Write;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::atomic;
 use crate::model::Status;
 
 /// One row of `runs.csv`: a finished run and the metrics of its best design. The columns SPEC §6
@@ -100,8 +99,8 @@ pub struct TraceRecord {
     pub run: usize,
 }
 
-/// Writes rows as CSV with a header to `path` atomically: a temporary file in the same folder,
-/// flushed and synced, then renamed over `path`. A reader sees the old file or the whole new one.
+/// Writes rows as CSV with a header to `path` atomically ([`atomic::write`]): a reader sees the old
+/// file or the whole new one.
 pub fn write_atomic<T: Table>(path: &Path, rows: &[T]) -> std::io::Result<()> {
     let mut bytes = Vec::new();
     {
@@ -115,13 +114,7 @@ pub fn write_atomic<T: Table>(path: &Path, rows: &[T]) -> std::io::Result<()> {
         // csv writes no header without a row; an empty table still gets its header.
         bytes = format!("{}\n", T::HEADER).into_bytes();
     }
-    let tmp = path.with_extension("tmp");
-    {
-        let mut file = fs::File::create(&tmp)?;
-        file.write_all(&bytes)?;
-        file.sync_all()?;
-    }
-    fs::rename(&tmp, path)
+    atomic::write(path, &bytes)
 }
 
 /// Reads all rows of a CSV file.

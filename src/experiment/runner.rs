@@ -7,7 +7,7 @@
 //!   `.runs/NNNNNN.run.csv`, each atomically (temporary file, sync, rename): a run whose
 //!   `.run.csv` exists is complete; anything else is redone on resume.
 //! - At the end `runs.csv` and `trace.csv` are written atomically in plan order and `.runs/` is
-//!   removed. Their contents depend only on the manifest (not on threads, shards or resumes); only
+//!   removed. Every file is replaced by [`atomic::write`] (synced, renamed, folder synced). Their contents depend only on the manifest (not on threads, shards or resumes); only
 //!   `wall_ms` and `provenance.toml` record the circumstances.
 
 use std::fs;
@@ -20,9 +20,10 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+use super::atomic;
 use super::manifest::Manifest;
 use super::plan::{Run, Shard, plan};
-use super::provenance::{Provenance, build_info, now_utc, sha256_hex};
+use super::provenance::{Provenance, build_info, mixed_versions, now_utc, sha256_hex};
 use super::records::{self, RunRecord, TraceRecord};
 use crate::model::{Objective, Status, metrics};
 use crate::solve::{self, Outcome, Problem, TracePoint};
@@ -45,6 +46,8 @@ pub struct RunOptions {
     pub resume: bool,
     /// Replace the steerbench files of an existing folder.
     pub force: bool,
+    /// Resume a folder that another crate version or git commit wrote (recording both).
+    pub allow_mixed_versions: bool,
     /// Show a progress bar on stderr (drawn only when stderr is a terminal).
     pub progress: bool,
     /// Stop after this many runs, leaving the folder as an interrupted run would (for testing
@@ -190,62 +193,106 @@ fn prepare_folder(
     let out = &options.out;
     let sha = sha256_hex(&manifest.source);
     let shard = options.shard.to_string();
-    let existing = out.join("provenance.toml").exists();
-    let nonempty = out.exists() && fs::read_dir(out).map_err(io(out))?.next().is_some();
-    let mut invocations = 1;
-    let mut started = now_utc();
-    if existing && options.resume && !options.force {
-        let old = Provenance::read(out).map_err(RunError::Input)?;
-        check_same_experiment(out, &old, &sha, &shard)?;
-        invocations = old.invocations + 1;
-        started = old.started;
-    } else if nonempty && options.force {
-        if !existing {
-            return Err(RunError::Input(format!(
-                "{}: exists and is not a steerbench results folder; --force replaces only those",
-                out.display()
-            )));
-        }
-        for name in OWN_FILES {
-            let path = out.join(name);
-            if path.exists() {
-                fs::remove_file(&path).map_err(io(&path))?;
-            }
-        }
-        let partial = out.join(PARTIAL_DIR);
-        if partial.exists() {
-            fs::remove_dir_all(&partial).map_err(io(&partial))?;
-        }
-    } else if nonempty {
-        return Err(RunError::Input(format!(
-            "{}: already holds results; use --resume to continue them or --force to replace \
-             them (nothing was changed)",
-            out.display()
-        )));
-    }
-    fs::create_dir_all(out).map_err(io(out))?;
-    let copy = out.join("manifest.toml");
-    if !copy.exists() {
-        fs::write(&copy, &manifest.source).map_err(io(&copy))?;
-    }
     let (crate_version, git_commit, rustc) = build_info();
-    let provenance = Provenance {
+    let mut provenance = Provenance {
         manifest: options.manifest_path.clone(),
-        manifest_sha256: sha,
+        manifest_sha256: sha.clone(),
         name: manifest.name.clone(),
-        shard,
+        shard: shard.clone(),
         crate_version: crate_version.to_string(),
         git_commit: git_commit.to_string(),
         rustc: rustc.to_string(),
         threads: options.threads,
         runs,
-        started,
+        started: now_utc(),
         finished: String::new(),
-        invocations,
+        invocations: 1,
         merged_from: Vec::new(),
+        mixed_versions: Vec::new(),
     };
+    if options.resume && !options.force && out.join("provenance.toml").exists() {
+        let old = Provenance::read(out).map_err(RunError::Input)?;
+        check_same_experiment(out, &old, &sha, &shard)?;
+        check_same_version(
+            out,
+            &old,
+            &provenance.version(),
+            "this binary",
+            options.allow_mixed_versions,
+        )?;
+        provenance.invocations = old.invocations + 1;
+        provenance.mixed_versions = mixed_versions([&old, &provenance]);
+        provenance.started = old.started;
+    } else {
+        claim_folder(
+            out,
+            options.force,
+            "use --resume to continue them or --force to replace them",
+        )?;
+    }
+    fs::create_dir_all(out).map_err(io(out))?;
+    let copy = out.join("manifest.toml");
+    if !copy.exists() {
+        atomic::write(&copy, manifest.source.as_bytes()).map_err(io(&copy))?;
+    }
     provenance.write(out).map_err(io(out))?;
     Ok(provenance)
+}
+
+/// Makes `out` ready for new results. An absent or empty folder is fine; a results folder (one
+/// with `provenance.toml`) only with `force`, which removes its steerbench files and `.runs/`;
+/// anything else is refused with nothing changed (`hint` says what the user may do).
+pub(crate) fn claim_folder(out: &Path, force: bool, hint: &str) -> Result<(), RunError> {
+    let nonempty = out.exists() && fs::read_dir(out).map_err(io(out))?.next().is_some();
+    if !nonempty {
+        return Ok(());
+    }
+    if !out.join("provenance.toml").exists() {
+        return Err(RunError::Input(format!(
+            "{}: exists, is not empty and is not a steerbench results folder (no \
+             provenance.toml); choose another folder (nothing was changed)",
+            out.display()
+        )));
+    }
+    if !force {
+        return Err(RunError::Input(format!(
+            "{}: already holds results; {hint} (nothing was changed)",
+            out.display()
+        )));
+    }
+    for name in OWN_FILES {
+        let path = out.join(name);
+        if path.exists() {
+            fs::remove_file(&path).map_err(io(&path))?;
+        }
+    }
+    let partial = out.join(PARTIAL_DIR);
+    if partial.exists() {
+        fs::remove_dir_all(&partial).map_err(io(&partial))?;
+    }
+    atomic::sync_folder(out).map_err(io(out))
+}
+
+/// Refuses to mix, in one folder, results of code other than `ours` (a `crate_version
+/// (git_commit)`, named `ours_label` in the message) unless `allow`.
+pub(crate) fn check_same_version(
+    folder: &Path,
+    theirs: &Provenance,
+    ours: &str,
+    ours_label: &str,
+    allow: bool,
+) -> Result<(), RunError> {
+    let written = theirs.versions();
+    if allow || written.iter().all(|v| v == ours) {
+        return Ok(());
+    }
+    Err(RunError::Input(format!(
+        "{}: was written by steerbench {}, {ours_label} is {ours}; results of different code \
+         would be mixed: pass --allow-mixed-versions to accept that (both are recorded in \
+         provenance.toml); nothing was changed",
+        folder.display(),
+        written.join(" and ")
+    )))
 }
 
 /// Refuses to resume a folder of another manifest or another shard.
@@ -329,6 +376,7 @@ fn finalize(out: &Path, runs: &[Run]) -> Result<Vec<RunRecord>, RunError> {
     records::write_atomic(&trace_csv, &all_traces).map_err(io(&trace_csv))?;
     records::write_atomic(&runs_csv, &all_runs).map_err(io(&runs_csv))?;
     fs::remove_dir_all(&partial).map_err(io(&partial))?;
+    atomic::sync_folder(out).map_err(io(out))?;
     Ok(all_runs)
 }
 

@@ -102,12 +102,14 @@ fn settings<T: DeserializeOwned>(
             }
         })?;
     validate(&value).map_err(|message| {
-        let key = message.split(':').next().unwrap_or("").trim().to_string();
+        // A solver's message is `key: what is wrong`; the key becomes the error's field.
+        let (key, what) = message.split_once(':').unwrap_or(("", message.as_str()));
+        let key = key.trim();
         ctx.key_error(
             &entry.span,
-            &key,
+            key,
             &format!("solver[{index}].{key}"),
-            message,
+            what.trim(),
         )
     })?;
     Ok(value)

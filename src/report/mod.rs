@@ -65,8 +65,45 @@ pub struct ConfigurationResults {
 }
 
 impl Results {
-    /// Reads `manifest.toml`, `runs.csv` and `trace.csv` of `dir`.
+    /// Reads `manifest.toml`, `runs.csv` and `trace.csv` of `dir`; says so when `dir` is not a
+    /// results folder or holds an interrupted run.
     pub fn load(dir: &Path) -> Result<Results, String> {
+        if !dir.is_dir() {
+            return Err(format!("{}: no such folder", dir.display()));
+        }
+        if !dir.join("manifest.toml").exists() {
+            return Err(format!(
+                "{}: not a steerbench results folder (no manifest.toml); give the folder that \
+                 `steerbench run` or `merge` wrote",
+                dir.display()
+            ));
+        }
+        if !dir.join("runs.csv").exists() {
+            let done = fs::read_dir(dir.join(".runs")).map_or(0, |entries| {
+                entries
+                    .filter_map(Result::ok)
+                    .filter(|e| e.file_name().to_string_lossy().ends_with(".run.csv"))
+                    .count()
+            });
+            let (manifest, of, shard) = crate::experiment::provenance::Provenance::read(dir)
+                .map_or(
+                    ("MANIFEST".to_string(), String::new(), String::new()),
+                    |p| {
+                        let shard = if p.shard == "1/1" {
+                            String::new()
+                        } else {
+                            format!(" --shard {}", p.shard)
+                        };
+                        (p.manifest, format!(" of {}", p.runs), shard)
+                    },
+                );
+            return Err(format!(
+                "{}: an interrupted run ({done}{of} runs done, no runs.csv yet); finish it with \
+                 `steerbench run {manifest} --out {}{shard} --resume`",
+                dir.display(),
+                dir.display()
+            ));
+        }
         let manifest = manifest::load(&dir.join("manifest.toml")).map_err(|e| e.to_string())?;
         let runs: Vec<RunRecord> = records::read(&dir.join("runs.csv"))?;
         let trace_path = dir.join("trace.csv");
