@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Spread one manifest over machines with GNU parallel: each of N shards runs on one of the hosts
 # (over ssh, in the same checkout path), then the shards are merged locally. Needs the repository
-# built on every host (cargo build --release) and a shared or synced results/ folder.
+# built on every host (cargo build --release) and a shared or synced results/ folder. STEERBENCH
+# names another binary (default target/release/steerbench).
 #
 #   scripts/parallel-shards.sh experiments/paper.toml 8 host1,host2,host3,host4
 set -euo pipefail
@@ -10,7 +11,7 @@ manifest=${1:?usage: parallel-shards.sh MANIFEST N [HOST,HOST,...]}
 n=${2:?number of shards}
 hosts=${3:-:}   # ':' is GNU parallel's name for the local machine
 name=$(sed -n 's/^name *= *"\(.*\)".*/\1/p' "$manifest" | head -n 1)
-bin=target/release/steerbench
+bin=${STEERBENCH:-target/release/steerbench}
 
 seq 1 "$n" | parallel --jobs 1 --sshlogin "$hosts" --workdir "$PWD" \
   "$bin run $manifest --shard {}/$n --resume"

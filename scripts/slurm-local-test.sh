@@ -50,13 +50,14 @@ cpus=$(nproc)
 # Ports away from the defaults (6817/6818) so an existing SLURM is left alone.
 port=$((20000 + RANDOM % 20000))
 mkdir -p "$tmp"/{state,spool,work}
-chmod 700 "$tmp"
+chmod 755 "$tmp" # munged wants its socket's folder searchable by all
 
 mungekey --create --keyfile="$tmp/munge.key" --force >/dev/null 2>&1 ||
   dd if=/dev/urandom of="$tmp/munge.key" bs=1024 count=1 status=none
 chmod 400 "$tmp/munge.key"
 munged --foreground --force --socket="$tmp/munge.socket" --key-file="$tmp/munge.key" \
-  --pid-file="$tmp/munged.pid" --log-file="$tmp/munged.log" --seed-file="$tmp/munged.seed" &
+  --pid-file="$tmp/munged.pid" --log-file="$tmp/munged.log" --seed-file="$tmp/munged.seed" \
+  >"$tmp/munged.out" 2>&1 &
 pids+=($!)
 
 cat >"$tmp/slurm.conf" <<EOF
@@ -112,7 +113,11 @@ cd "$tmp/work"
 STEERBENCH=$bin sbatch --wait --array=1-$tasks --cpus-per-task=1 --output="$tmp/task-%a.log" \
   "$repo/scripts/slurm-array.sh" "$manifest" >"$tmp/sbatch.out" ||
   { echo "slurm-local-test: the array failed" >&2; cat "$tmp"/task-*.log >&2; exit 1; }
-echo "slurm-local-test: $(cat "$tmp/sbatch.out"), $tasks tasks finished"
+for k in $(seq 1 $tasks); do
+  grep -q '^results: ' "$tmp/task-$k.log" ||
+    { echo "slurm-local-test: task $k did not report results" >&2; cat "$tmp/task-$k.log" >&2; exit 1; }
+done
+echo "slurm-local-test: $(cat "$tmp/sbatch.out"), $tasks array tasks finished"
 
 shards=()
 for k in $(seq 1 $tasks); do shards+=("results/smoke-shard-$k-of-$tasks"); done

@@ -1,0 +1,272 @@
+//! Faults a long experiment meets: kill -9 at random points, and a disk that fills up. After
+//! each, no finished run is lost, `--resume` ends with exactly what an uninterrupted run writes,
+//! and no run is doubled.
+
+use std::collections::BTreeSet;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Three solver kinds, two configurations, five replicates: 30 runs of a few tens of ms each.
+const MANIFEST: &str = r#"
+name = "faults"
+seed = 5
+replicates = 5
+configurations = [[-1, -1, -1], [1, -1, -1]]
+budget = 4000
+
+[[solver]]
+kind = "ga"
+population = 20
+
+[[solver]]
+kind = "nelder_mead"
+
+[[solver]]
+kind = "pso"
+particles = 10
+"#;
+
+const PLAN_RUNS: usize = 30;
+
+fn steerbench(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_steerbench"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .output()
+        .expect("the binary runs")
+}
+
+fn ok(output: Output) -> Output {
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+/// `runs.csv` without `wall_ms`, and `trace.csv`, as text.
+fn results(dir: &Path) -> (String, String) {
+    let mut reader = csv::Reader::from_path(dir.join("runs.csv")).unwrap();
+    let wall = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .position(|h| h == "wall_ms")
+        .unwrap();
+    let mut runs = String::new();
+    for record in reader.records() {
+        let record = record.unwrap();
+        let row: Vec<&str> = (0..record.len())
+            .filter(|&i| i != wall)
+            .map(|i| &record[i])
+            .collect();
+        runs.push_str(&row.join(","));
+        runs.push('\n');
+    }
+    (runs, fs::read_to_string(dir.join("trace.csv")).unwrap())
+}
+
+/// The runs a folder holds as finished: the `run` column of `runs.csv` when it exists, else of
+/// every `.runs/*.run.csv`. Panics if a finished-looking file does not read whole: files appear
+/// only by rename, so a kill or a full disk never leaves a part of one.
+fn finished_runs(folder: &Path) -> Vec<usize> {
+    let read = |path: &Path| -> Vec<usize> {
+        let mut reader = csv::Reader::from_path(path).unwrap();
+        let column = reader
+            .headers()
+            .unwrap()
+            .iter()
+            .position(|h| h == "run")
+            .unwrap_or_else(|| panic!("{}: no run column", path.display()));
+        reader
+            .records()
+            .map(|r| {
+                r.unwrap_or_else(|e| panic!("{}: {e}", path.display()))[column]
+                    .parse()
+                    .unwrap()
+            })
+            .collect()
+    };
+    let partial = folder.join(".runs");
+    if partial.exists() {
+        let mut runs = Vec::new();
+        for entry in fs::read_dir(&partial).unwrap() {
+            let path = entry.unwrap().path();
+            if path.to_string_lossy().ends_with(".run.csv") {
+                let rows = read(&path);
+                assert_eq!(rows.len(), 1, "{}", path.display());
+                let trace = path.to_string_lossy().replace(".run.csv", ".trace.csv");
+                assert!(Path::new(&trace).exists(), "{trace} missing");
+                runs.extend(rows);
+            }
+        }
+        runs.sort_unstable();
+        runs
+    } else if folder.join("runs.csv").exists() {
+        read(&folder.join("runs.csv"))
+    } else {
+        Vec::new()
+    }
+}
+
+fn setup() -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(dir.path().join("m.toml"), MANIFEST).unwrap();
+    let whole = dir.path().join("whole");
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "whole", "--threads", "2"],
+    ));
+    (dir, whole)
+}
+
+#[test]
+fn twenty_random_kills_lose_and_double_nothing() {
+    let (dir, whole) = setup();
+    // The time of one uninterrupted run, to spread the kills over it.
+    let clock = Instant::now();
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "timed", "--threads", "2"],
+    ));
+    let span = clock.elapsed();
+    let mut rng = ChaCha8Rng::seed_from_u64(20);
+    let folder = dir.path().join("killed");
+    let mut done: BTreeSet<usize> = BTreeSet::new();
+    let mut mid_run = 0;
+    for kill in 0..20 {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_steerbench"))
+            .args(["run", "m.toml", "--out", "killed", "--threads", "2", "--resume"])
+            .current_dir(dir.path())
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        // Twenty kills spread over about one run's time, each at a random point of its own.
+        let delay = span.mul_f64(rng.random_range(0.0..0.12));
+        std::thread::sleep(delay);
+        child.kill().unwrap(); // SIGKILL
+        let status = child.wait().unwrap();
+        if status.success() {
+            continue;
+        }
+        mid_run += 1;
+        let now: BTreeSet<usize> = finished_runs(&folder).into_iter().collect();
+        assert!(
+            now.is_superset(&done),
+            "kill {kill} after {delay:?} lost runs {:?}",
+            done.difference(&now).collect::<Vec<_>>()
+        );
+        done = now;
+    }
+    assert!(
+        mid_run >= 5,
+        "only {mid_run} of 20 kills landed in a run (one run takes {span:?})"
+    );
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "killed", "--resume"],
+    ));
+    let runs = finished_runs(&folder);
+    assert_eq!(runs, (0..PLAN_RUNS).collect::<Vec<_>>(), "lost or doubled");
+    assert_eq!(results(&whole), results(&folder));
+    assert!(!folder.join(".runs").exists());
+    let names: Vec<String> = fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(names.is_empty(), "temporary files left: {names:?}");
+}
+
+/// A tmpfs mounted for one test and unmounted when dropped.
+struct SmallDisk(PathBuf);
+
+impl SmallDisk {
+    /// Mounts a tmpfs of `kib` KiB at `at`, or says why not.
+    fn mount(at: &Path, kib: usize) -> Result<SmallDisk, String> {
+        fs::create_dir_all(at).unwrap();
+        let output = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={kib}k"), "tmpfs"])
+            .arg(at)
+            .output()
+            .map_err(|e| format!("mount: {e}"))?;
+        if output.status.success() {
+            Ok(SmallDisk(at.to_path_buf()))
+        } else {
+            Err(String::from_utf8_lossy(&output.stderr).trim().to_string())
+        }
+    }
+}
+
+impl Drop for SmallDisk {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+#[test]
+fn a_full_disk_stops_the_run_and_resume_elsewhere_completes_it() {
+    let (dir, whole) = setup();
+    // Every file takes at least one 4 KiB page: 30 runs need about 60 pages, 160 KiB hold
+    // about a third of them.
+    let disk = match SmallDisk::mount(&dir.path().join("small"), 160) {
+        Ok(disk) => disk,
+        Err(why) => {
+            eprintln!("skipped: cannot mount a small tmpfs (needs root): {why}");
+            return;
+        }
+    };
+    let full = disk.0.join("r");
+    let output = steerbench(
+        dir.path(),
+        &[
+            "run",
+            "m.toml",
+            "--out",
+            full.to_str().unwrap(),
+            "--threads",
+            "2",
+        ],
+    );
+    let message = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{message}");
+    assert_eq!(message.lines().count(), 1, "{message}");
+    assert!(
+        message.starts_with("steerbench: ") && message.contains("No space left on device"),
+        "{message}"
+    );
+    let survived = finished_runs(&full);
+    assert!(
+        !survived.is_empty() && survived.len() < PLAN_RUNS,
+        "{} runs finished on the small disk",
+        survived.len()
+    );
+    // Onto a roomier disk, and resume there.
+    let roomy = dir.path().join("roomy");
+    let copied = Command::new("cp")
+        .arg("-a")
+        .arg(&full)
+        .arg(&roomy)
+        .status()
+        .unwrap();
+    assert!(copied.success());
+    drop(disk);
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "roomy", "--resume"],
+    ));
+    let runs = finished_runs(&roomy);
+    assert_eq!(runs, (0..PLAN_RUNS).collect::<Vec<_>>());
+    assert_eq!(results(&whole), results(&roomy));
+    let provenance = fs::read_to_string(roomy.join("provenance.toml")).unwrap();
+    assert!(provenance.contains("invocations = 2"), "{provenance}");
+}
