@@ -105,6 +105,23 @@ fn evaluate_rejects_bad_designs_with_one_line_and_status_2() {
         (PUBLIC, "-1,0,-1", "\"0\""),
         (PUBLIC, "-1,-1", "three entries"),
         (PUBLIC, "-1,2,-1", "\"2\""),
+        // Outside the paper's bounds: a negative or zero length, an absurd one, beta past 315.
+        (
+            "-8,46.2289,12,12,13,296",
+            "-1,-1,-1",
+            "a = -8.0 lies outside its bounds [8, 20]",
+        ),
+        ("0,46.2289,12,12,13,296", "-1,-1,-1", "a = 0.0 lies outside"),
+        (
+            "1e308,46.2289,12,12,13,296",
+            "-1,-1,-1",
+            "a = 1e308 lies outside",
+        ),
+        (
+            "8,46.2289,12,12,13,316",
+            "-1,-1,-1",
+            "beta = 316.0 lies outside",
+        ),
     ] {
         let output = steerbench(
             dir.path(),
@@ -117,6 +134,115 @@ fn evaluate_rejects_bad_designs_with_one_line_and_status_2() {
         assert!(message.contains(needle), "{message} lacks {needle}");
         assert!(stdout(&output).is_empty());
     }
+}
+
+#[test]
+fn evaluate_refuses_a_design_that_contradicts_the_manifest() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("m.toml"),
+        "name = \"m\"\n[objective]\nfixed = { e = 0 }\n[bounds]\nlower = [9, 20, 5, 5, -13, \
+         225]\n[[solver]]\nkind = \"ga\"\n",
+    )
+    .unwrap();
+    for (design, needle) in [
+        (
+            "9,46.2289,11.99238,12.65971,13,296.04301",
+            "e = 13 but the manifest fixes e = 0",
+        ),
+        (
+            "8,46.2289,11.99238,12.65971,0,296.04301",
+            "a = 8.0 lies outside its bounds [9, 20]",
+        ),
+    ] {
+        let output = steerbench(
+            dir.path(),
+            &["evaluate", "--design", design, "--manifest", "m.toml"],
+        );
+        assert_eq!(output.status.code(), Some(2));
+        let message = stderr(&output);
+        assert_eq!(message.lines().count(), 1, "{message}");
+        assert!(message.contains(needle), "{message} lacks {needle}");
+        assert!(stdout(&output).is_empty());
+    }
+    let inside = steerbench(
+        dir.path(),
+        &[
+            "evaluate",
+            "--design",
+            "9,46.2289,11.99238,12.65971,0,296.04301",
+            "--manifest",
+            "m.toml",
+        ],
+    );
+    assert!(inside.status.success(), "{}", stderr(&inside));
+}
+
+#[test]
+fn threads_outside_one_to_the_cores_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("m.toml"),
+        "name = \"m\"\nreplicates = 1\nbudget = 50\n[[solver]]\nkind = \"ga\"\n",
+    )
+    .unwrap();
+    for threads in ["0", "1000"] {
+        let output = steerbench(
+            dir.path(),
+            &["run", "m.toml", "--out", "r", "--threads", threads],
+        );
+        assert_eq!(output.status.code(), Some(2), "{threads}");
+        let message = stderr(&output);
+        assert!(
+            message.contains(&format!("--threads: {threads} is not between 1 and the")),
+            "{message}"
+        );
+        assert!(!dir.path().join("r").exists());
+    }
+    let help = stdout(&steerbench(dir.path(), &["run", "--help"]));
+    assert!(help.contains("[default: one per core]"), "{help}");
+    assert!(!help.contains("[default: 0]"), "{help}");
+}
+
+/// A reader that closes the pipe at once (`| head -c 0`): no panic, exit 0, nothing on stderr.
+#[test]
+fn a_closed_stdout_ends_the_output_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("m.toml"),
+        "name = \"m\"\nreplicates = 1\nbudget = 50\nconfigurations = [[-1, -1, -1]]\n\
+         [[solver]]\nkind = \"ga\"\n[[solver]]\nkind = \"nelder_mead\"\n",
+    )
+    .unwrap();
+    let closed = |args: &[&str]| {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_steerbench"))
+            .args(args)
+            .current_dir(dir.path())
+            .env("RUST_BACKTRACE", "1")
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take()); // the read end closed before the binary writes
+        child.wait_with_output().unwrap()
+    };
+    for args in [
+        &["evaluate", "--design", PUBLIC][..],
+        &["run", "m.toml", "--out", "r"][..],
+        &["report", "r"][..],
+        &["compare", "r", "--solvers", "ga,nelder_mead"][..],
+    ] {
+        let output = closed(args);
+        assert_eq!(
+            output.status.code(),
+            Some(0),
+            "{args:?}: {}",
+            stderr(&output)
+        );
+        assert!(stderr(&output).is_empty(), "{args:?}: {}", stderr(&output));
+    }
+    assert!(dir.path().join("r/runs.csv").exists());
+    assert!(dir.path().join("r/summary.md").exists());
 }
 
 #[test]

@@ -143,7 +143,15 @@ fn twenty_random_kills_lose_and_double_nothing() {
     let mut mid_run = 0;
     for kill in 0..20 {
         let mut child = Command::new(env!("CARGO_BIN_EXE_steerbench"))
-            .args(["run", "m.toml", "--out", "killed", "--threads", "2", "--resume"])
+            .args([
+                "run",
+                "m.toml",
+                "--out",
+                "killed",
+                "--threads",
+                "2",
+                "--resume",
+            ])
             .current_dir(dir.path())
             .stdin(Stdio::null())
             .stdout(Stdio::null())

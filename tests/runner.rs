@@ -162,7 +162,7 @@ fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
     assert_eq!(done, 14, "seven runs, two files each");
     assert!(!dir.path().join("cut/runs.csv").exists());
     // What a kill in the middle of writing leaves: a stray temporary file and a damaged run file.
-    fs::write(partial.join("000009.run.tmp"), "solver,t1\nga,-").unwrap();
+    fs::write(partial.join("000009.run.csv.tmp"), "solver,t1\nga,-").unwrap();
     fs::write(partial.join("000003.run.csv"), "solver,t1,t2\nga,-1").unwrap();
     // Without --resume the folder is refused and left as it is.
     let refused = steerbench(dir.path(), &["run", "m.toml", "--out", "cut"]);
@@ -424,4 +424,252 @@ fn report_and_compare_read_a_results_folder() {
     assert_eq!(one.status.code(), Some(2));
     let missing = steerbench(dir.path(), &["report", "nowhere"]);
     assert_eq!(missing.status.code(), Some(2));
+}
+
+/// Replaces the `git_commit` line of a folder's provenance, as if another build had written it.
+fn pretend_commit(folder: &Path, commit: &str) -> String {
+    let path = folder.join("provenance.toml");
+    let text = fs::read_to_string(&path).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("git_commit = "))
+        .unwrap()
+        .to_string();
+    fs::write(
+        &path,
+        text.replace(&line, &format!("git_commit = \"{commit}\"")),
+    )
+    .unwrap();
+    line.trim_start_matches("git_commit = ")
+        .trim_matches('"')
+        .to_string()
+}
+
+#[test]
+fn resume_and_merge_refuse_results_of_other_code_unless_allowed() {
+    let (dir, _) = setup(MANIFEST);
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "r", "--stop-after", "3"],
+    ));
+    let ours = pretend_commit(&dir.path().join("r"), "0123456789ab");
+    let refused = steerbench(dir.path(), &["run", "m.toml", "--out", "r", "--resume"]);
+    let message = String::from_utf8_lossy(&refused.stderr).to_string();
+    assert_eq!(refused.status.code(), Some(2), "{message}");
+    assert!(
+        message.contains("0.1.0 (0123456789ab)")
+            && message.contains(&format!("0.1.0 ({ours})"))
+            && message.contains("--allow-mixed-versions"),
+        "{message}"
+    );
+    assert!(!dir.path().join("r/runs.csv").exists());
+    ok(steerbench(
+        dir.path(),
+        &[
+            "run",
+            "m.toml",
+            "--out",
+            "r",
+            "--resume",
+            "--allow-mixed-versions",
+        ],
+    ));
+    let provenance: toml::Table =
+        toml::from_str(&fs::read_to_string(dir.path().join("r/provenance.toml")).unwrap()).unwrap();
+    assert_eq!(
+        provenance["mixed_versions"],
+        toml::Value::Array(vec![
+            "0.1.0 (0123456789ab)".into(),
+            format!("0.1.0 ({ours})").into()
+        ])
+    );
+
+    for k in 1..=2 {
+        ok(steerbench(
+            dir.path(),
+            &[
+                "run",
+                "m.toml",
+                "--out",
+                &format!("s{k}"),
+                "--shard",
+                &format!("{k}/2"),
+            ],
+        ));
+    }
+    pretend_commit(&dir.path().join("s2"), "feedfacecafe");
+    let refused = steerbench(dir.path(), &["merge", "--out", "m", "s1", "s2"]);
+    let message = String::from_utf8_lossy(&refused.stderr).to_string();
+    assert_eq!(refused.status.code(), Some(2), "{message}");
+    assert!(
+        message
+            .starts_with("steerbench: s2: was written by steerbench 0.1.0 (feedfacecafe), s1 is"),
+        "{message}"
+    );
+    assert!(!dir.path().join("m").exists());
+    ok(steerbench(
+        dir.path(),
+        &["merge", "--out", "m", "--allow-mixed-versions", "s1", "s2"],
+    ));
+    let merged = fs::read_to_string(dir.path().join("m/provenance.toml")).unwrap();
+    assert!(
+        merged.contains(&format!(
+            "mixed_versions = [\"0.1.0 ({ours})\", \"0.1.0 (feedfacecafe)\"]"
+        )),
+        "{merged}"
+    );
+}
+
+#[test]
+fn merge_writes_only_into_an_empty_or_a_results_folder() {
+    let (dir, _) = setup(MANIFEST);
+    for k in 1..=2 {
+        ok(steerbench(
+            dir.path(),
+            &[
+                "run",
+                "m.toml",
+                "--out",
+                &format!("s{k}"),
+                "--shard",
+                &format!("{k}/2"),
+            ],
+        ));
+    }
+    let other = dir.path().join("notes");
+    fs::create_dir(&other).unwrap();
+    fs::write(other.join("todo.txt"), "mine").unwrap();
+    for force in [false, true] {
+        let mut args = vec!["merge", "--out", "notes", "s1", "s2"];
+        if force {
+            args.push("--force");
+        }
+        let refused = steerbench(dir.path(), &args);
+        let message = String::from_utf8_lossy(&refused.stderr).to_string();
+        assert_eq!(refused.status.code(), Some(2), "{message}");
+        assert!(
+            message.contains("notes: exists, is not empty and is not a steerbench results folder"),
+            "{message}"
+        );
+        let names: Vec<_> = fs::read_dir(&other)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["todo.txt"]);
+    }
+    // A results folder with a stale partial run is replaced whole with --force.
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", "old", "--stop-after", "2"],
+    ));
+    assert!(dir.path().join("old/.runs").exists());
+    let refused = steerbench(dir.path(), &["merge", "--out", "old", "s1", "s2"]);
+    assert_eq!(refused.status.code(), Some(2));
+    ok(steerbench(
+        dir.path(),
+        &["merge", "--out", "old", "--force", "s1", "s2"],
+    ));
+    assert!(!dir.path().join("old/.runs").exists());
+    assert_eq!(
+        results(&dir.path().join("old")).0.lines().count(),
+        5 * 2 * 3
+    );
+}
+
+#[test]
+fn report_says_what_a_folder_is_when_it_is_not_a_finished_results_folder() {
+    let (dir, _) = setup(MANIFEST);
+    fs::create_dir(dir.path().join("plain")).unwrap();
+    ok(steerbench(
+        dir.path(),
+        &[
+            "run",
+            "m.toml",
+            "--out",
+            "cut",
+            "--shard",
+            "2/3",
+            "--stop-after",
+            "2",
+        ],
+    ));
+    for (folder, needle) in [
+        ("nowhere", "nowhere: no such folder".to_string()),
+        (
+            "plain",
+            "plain: not a steerbench results folder (no manifest.toml); give the folder that \
+             `steerbench run` or `merge` wrote"
+                .to_string(),
+        ),
+        (
+            "cut",
+            "cut: an interrupted run (2 of 10 runs done, no runs.csv yet); finish it with \
+             `steerbench run m.toml --out cut --shard 2/3 --resume`"
+                .to_string(),
+        ),
+    ] {
+        let output = steerbench(dir.path(), &["report", folder]);
+        let message = String::from_utf8_lossy(&output.stderr).to_string();
+        assert_eq!(output.status.code(), Some(2), "{message}");
+        assert_eq!(message, format!("steerbench: {needle}\n"));
+    }
+    // A write that fails while reporting is a failure while running: exit 1.
+    ok(steerbench(dir.path(), &["run", "m.toml", "--out", "r"]));
+    fs::write(dir.path().join("r/figures"), "a file where the folder goes").unwrap();
+    let output = steerbench(dir.path(), &["report", "r"]);
+    assert_eq!(
+        output.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+/// The exact `file:line:column: field` of manifest errors, for errors found by the TOML reader,
+/// by validation, and by a solver's own checks.
+#[test]
+fn manifest_errors_point_at_line_and_column() {
+    let cases: &[(&str, &str, &str)] = &[
+        (
+            "replicates = 3",
+            "replicates = \"two\"",
+            "m.toml:4:14: field `replicates`: invalid type: string \"two\", expected a whole number",
+        ),
+        (
+            "budget = 1500",
+            "budget = 0",
+            "m.toml:6:10: field `budget`: 0 must be at least 1",
+        ),
+        (
+            "name = \"tiny\"\n",
+            "",
+            "m.toml: field `name`: missing field `name` (required)",
+        ),
+        (
+            "[[solver]]\nkind = \"nelder_mead\"",
+            "[[solver]\nkind = \"nelder_mead\"",
+            "m.toml:12:10: TOML syntax: unclosed array table, expected `]`",
+        ),
+        (
+            "population = 20",
+            "population = 0",
+            "m.toml:10:1: field `solver[0].population`: 0 must be at least 2",
+        ),
+        (
+            "budget = 1500",
+            "budget = 1500\n[bounds]\nlower = [-5, 20, 5, 5, -13, 225]",
+            "m.toml:8:9: field `bounds.lower`: lower bound -5 of a must be positive: a is a length",
+        ),
+    ];
+    for (from, to, expected) in cases {
+        assert!(MANIFEST.contains(from), "{from}");
+        let (dir, _) = setup(&MANIFEST.replacen(from, to, 1));
+        let output = steerbench(dir.path(), &["run", "m.toml", "--out", "out"]);
+        assert_eq!(output.status.code(), Some(2));
+        assert_eq!(
+            String::from_utf8_lossy(&output.stderr),
+            format!("steerbench: {expected}\n")
+        );
+        assert!(!dir.path().join("out").exists());
+    }
 }
