@@ -26,15 +26,17 @@ fn central_differences(f: impl Fn(&Design) -> Vec<f64>, x: &Design) -> DMatrix<f
     jacobian
 }
 
-/// Every entry agrees to 1e-6 relative to the larger of the entry and its row's scale.
-fn assert_close(exact: &DMatrix<f64>, numeric: &DMatrix<f64>, what: &str) {
+/// Every entry agrees to 1e-6 relative to the larger of the entry and its row's scale, plus the
+/// rounding error of the central difference itself: about `2.2e-16 |r_i| / h` with `h >= 1e-6`,
+/// allowed as `1e-9 |r_i|` (it dominates for a large penalty row whose derivative is tiny).
+fn assert_close(exact: &DMatrix<f64>, numeric: &DMatrix<f64>, values: &[f64], what: &str) {
     assert_eq!(exact.shape(), numeric.shape());
     for i in 0..exact.nrows() {
         let scale = numeric.row(i).amax().max(exact.row(i).amax()).max(1e-8);
         for j in 0..exact.ncols() {
             let (e, n) = (exact[(i, j)], numeric[(i, j)]);
             assert!(
-                (e - n).abs() <= 1e-6 * scale,
+                (e - n).abs() <= 1e-6 * scale + 1e-9 * values[i].abs(),
                 "{what}: d r[{i}] / d x[{j}]: exact {e}, numeric {n}"
             );
         }
@@ -80,27 +82,45 @@ fn jacobians_match_central_differences_at_assembling_designs() {
 
 #[test]
 fn jacobians_match_central_differences_where_the_penalty_acts() {
-    // Designs whose triangles fail to close, or close, by a clear margin (|g| > 5 cm^2), so that
-    // max(0, g) and the square roots are smooth on the scale of the finite-difference step.
+    // Designs whose every constraint is violated or met by a clear margin, so that max(0, g)
+    // and the square roots are smooth on the scale of the finite-difference step (1e-6): the
+    // triangle terms of eq. 15 by 5 cm^2, the transmission terms (|cos mu| - cos floor, no unit)
+    // by 1e-3. Some triangle term must be violated, and under the floor some transmission term
+    // too, so that every kind of penalty row is checked where it acts.
     let mut rng = rng(11);
-    let mut checked = 0;
+    let mut checked = [0usize; 2];
     for configuration in Configuration::all() {
-        for settings in settings_under_test() {
+        for (s, settings) in settings_under_test().into_iter().enumerate() {
             let objective = Objective::new(Vehicle::default(), &settings, configuration);
+            // The first rows of the constraints are the three triangle terms per precision point
+            // (one Ackermann residual per point is the difference of the two counts).
+            let triangles = 3 * (objective.residual_count() - objective.constraint_count());
             let mut tries = 0;
-            while tries < 2000 && checked < 12 * (configuration_index(configuration) + 1) {
+            let wanted = 6 * (configuration_index(configuration) + 1);
+            while tries < 20_000 && checked[s] < wanted {
                 tries += 1;
                 let x = random_design(&mut rng, 0.2);
                 let lin = objective.linearize(&x);
-                let clear = lin.constraints.iter().all(|g| g.abs() > 5.0);
-                if clear && lin.constraints.iter().any(|&g| g > 0.0) {
+                let (triangle, transmission) = lin.constraints.as_slice().split_at(triangles);
+                let clear = triangle.iter().all(|g| g.abs() > 5.0)
+                    && transmission.iter().all(|q| q.abs() > 1e-3);
+                let acts = triangle.iter().any(|&g| g > 0.0)
+                    && (settings.min_transmission_deg.is_none()
+                        || transmission.iter().any(|&q| q > 0.0));
+                if clear && acts {
                     check(&objective, &x);
-                    checked += 1;
+                    checked[s] += 1;
                 }
             }
         }
     }
-    assert!(checked >= 48, "only {checked} designs checked");
+    assert!(checked[0] >= 48, "only {} designs checked", checked[0]);
+    // Both turns with a transmission floor: the rows the old filter never reached.
+    assert!(
+        checked[1] >= 24,
+        "only {} designs checked under both turns and the floor",
+        checked[1]
+    );
 }
 
 fn configuration_index(configuration: Configuration) -> usize {
@@ -117,11 +137,13 @@ fn check(objective: &Objective, x: &Design) {
     assert_close(
         &lin.jacobian,
         &central_differences(residuals, x),
+        lin.residuals.as_slice(),
         &format!("residuals at {x:?}"),
     );
     assert_close(
         &lin.constraint_jacobian,
         &central_differences(constraints, x),
+        lin.constraints.as_slice(),
         &format!("constraints at {x:?}"),
     );
     // The gradient of F is 2 J^T r.

@@ -82,7 +82,8 @@ proptest! {
         let m = metrics::evaluate(&objective, &x, 41);
         prop_assert!(all_finite(&m), "{m:?} at {x:?}");
         prop_assert!(m.min_transmission_deg >= 0.0 && m.min_transmission_deg <= 90.0);
-        prop_assert!(m.max_err_deg <= 360.0);
+        // The errors are wrapped into (-180, 180] (metrics::ackermann_error), so |eps| <= 180.
+        prop_assert!(m.max_err_deg <= 180.0, "{} at {x:?}", m.max_err_deg);
     }
 }
 

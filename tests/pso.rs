@@ -42,14 +42,19 @@ fn starts_join_the_initial_swarm() {
     let mut outside = start.clone();
     outside[4] = 14.0; // clamped to 13: the public design
     let mut evaluator = Evaluator::new(&problem, 1);
-    pso(PsoSettings::default()).solve(&mut evaluator, &mut rng(0), &[outside.clone()]);
+    pso(PsoSettings::default()).solve(&mut evaluator, &mut rng(0), &[outside]);
     let (best, z) = evaluator.best().unwrap();
     assert_eq!(z, start.as_slice());
     assert!((best - 3.5879e-05).abs() < 1e-8, "{best}");
-    // A run seeded with the public design never does worse than it.
-    let mut evaluator = Evaluator::new(&problem, 2_000);
-    pso(PsoSettings::default()).solve(&mut evaluator, &mut rng(0), &[outside]);
-    assert!(evaluator.best().unwrap().0 <= best);
+    // That the seeded run found F(public) is the start's doing, not the swarm's: on the same seed
+    // and budget the unseeded swarm ends well above it.
+    let ends = |starts: &[Vec<f64>]| {
+        let mut evaluator = Evaluator::new(&problem, 2_000);
+        pso(PsoSettings::default()).solve(&mut evaluator, &mut rng(0), starts);
+        evaluator.best().unwrap().0
+    };
+    let unseeded = ends(&[]);
+    assert!(unseeded > 10.0 * best, "unseeded {unseeded} vs {best}");
 }
 
 #[test]

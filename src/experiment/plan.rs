@@ -123,11 +123,17 @@ mod tests {
 
     #[test]
     fn seeds_are_stable_and_distinct() {
-        // Pinned: changing the derivation would silently change every published run.
+        // Pinned to scripts/run_seeds.py, an independent implementation of the documented rule
+        // (the first also stands in every committed runs.csv): changing the derivation would
+        // silently change every published run.
         assert_eq!(
             run_seed(2018, Configuration::PAPER, 0),
-            run_seed(2018, Configuration::PAPER, 0)
+            692_897_163_164_219_519
         );
+        let right = Configuration::new([1, -1, -1]).unwrap();
+        assert_eq!(run_seed(2018, right, 29), 6_541_932_838_063_066_082);
+        let plus = Configuration::new([1, 1, 1]).unwrap();
+        assert_eq!(run_seed(7, plus, 1), 16_431_291_043_050_554_053);
         let mut seeds: Vec<u64> = Configuration::all()
             .iter()
             .flat_map(|&c| (0..30).map(move |r| run_seed(2018, c, r)))
