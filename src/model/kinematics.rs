@@ -34,27 +34,9 @@ pub(crate) fn perp(v: Vector2<f64>) -> Vector2<f64> {
     Vector2::new(-v.y, v.x)
 }
 
-/// One triangulation (eqs. 5–8): the point and its assembly constraint `g = l^2 - r1^2` (eq. 15).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Triangle {
-    /// The triangulated point `X`.
-    pub point: Vector2<f64>,
-    /// `g = l^2 - r1^2`: negative when the triangle closes with room to spare, positive when it
-    /// cannot close (then `h = 0` was used).
-    pub constraint: f64,
-}
-
-/// Triangulation of eqs. 5–8 (see the module docs for the form used).
-#[inline(always)]
-pub fn triangulate(p1: Vector2<f64>, p2: Vector2<f64>, r1: f64, r2: f64, side: f64) -> Triangle {
-    let (x, y, g) = triangulate_lanes(&[p1.x], &[p1.y], &[p2.x], &[p2.y], r1, r2, side);
-    Triangle {
-        point: Vector2::new(x[0], y[0]),
-        constraint: g[0],
-    }
-}
-
-/// [`triangulate`] for `L` triangles with the same radii at once, without branches.
+/// The triangulation of eqs. 5–8 (in the form of the module docs) for `L` triangles with the
+/// same radii at once, without branches: the points `X` and their constraints `g = l^2 - r1^2`
+/// (eq. 15).
 #[inline(always)]
 fn triangulate_lanes<const L: usize>(
     p1x: &[f64; L],
@@ -208,9 +190,9 @@ impl Linkage {
         let mut c1x = [0.0; L];
         let mut c1y = [0.0; L];
         for l in 0..L {
-            // eqs. 3-4: cos phi = -cos(delta_i - beta), sin phi = -sin(delta_i - beta).
-            c1x[l] = -self.arm * (cos_inner[l] * self.cos_beta + sin_inner[l] * self.sin_beta);
-            c1y[l] = -self.arm * (sin_inner[l] * self.cos_beta - cos_inner[l] * self.sin_beta);
+            let c1 = self.left_arm_end(sin_inner[l], cos_inner[l]);
+            c1x[l] = c1.x;
+            c1y[l] = c1.y;
         }
         let bx = [self.pivot.x; L];
         let by = [self.pivot.y; L];

@@ -271,6 +271,12 @@ fn pose_at(linkage: &Linkage, left_deg: f64) -> (Pose, f64) {
     (pose, right_deg)
 }
 
+/// The structural error `eps = delta_o,Ack - delta_o` (eq. 31, degrees), wrapped into
+/// (-180, 180]; the one definition the sweep and the trace rows share.
+fn structural_error_deg(ackermann_outer_deg: f64, outer_deg: f64) -> f64 {
+    finite_angle(wrap_deg(ackermann_outer_deg - outer_deg))
+}
+
 /// A non-finite angle (reachable only for designs whose squared lengths overflow) reads as 180.
 fn finite_angle(angle: f64) -> f64 {
     if angle.is_finite() { angle } else { 180.0 }
@@ -291,7 +297,7 @@ fn finish_point(
         inner_deg,
         outer_deg,
         ackermann_outer_deg,
-        error_deg: finite_angle(wrap_deg(ackermann_outer_deg - outer_deg)),
+        error_deg: structural_error_deg(ackermann_outer_deg, outer_deg),
         transmission_d1_deg: finite_angle(line_angle_deg(
             pose.c1 - pose.d1,
             linkage.pivot - pose.d1,
@@ -421,7 +427,7 @@ pub fn max_error_deg(objective: &Objective, x: &Design, points: usize) -> f64 {
         .map(|j| {
             let inner_deg = max_inner * j as f64 / (points - 1) as f64;
             let (_, outer_deg) = pose_at(&linkage, inner_deg);
-            finite_angle(wrap_deg(ackermann_deg(objective, inner_deg) - outer_deg)).abs()
+            structural_error_deg(ackermann_deg(objective, inner_deg), outer_deg).abs()
         })
         .fold(0.0, f64::max)
 }

@@ -28,10 +28,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
-use super::{Evaluator, Solver, SolverOutput, StopReason};
-
-/// How many candidates (distinct chromosomes of the final population) a run hands on.
-const CANDIDATES: usize = 8;
+use super::{CANDIDATES, Evaluator, Solver, SolverOutput, StopReason};
 
 /// How many genes mutate per generation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]

@@ -7,6 +7,7 @@
 //! its budget is spent. A solver checks [`Evaluator::exhausted`] between its own iterations; it may
 //! overshoot by at most one of its iterations, and what it used is always reported exactly.
 
+mod argmin_glue;
 pub mod chain;
 pub mod ga;
 pub mod nelder_mead;
@@ -76,11 +77,6 @@ impl Problem {
     /// Upper bounds of the free variables.
     pub fn upper(&self) -> &[f64] {
         &self.upper
-    }
-
-    /// Indices (in eq. 16) of the free variables.
-    pub fn free_indices(&self) -> &[usize] {
-        &self.free
     }
 
     /// The full design of a point in the free variables.
@@ -220,11 +216,6 @@ impl<'a> Evaluator<'a> {
         self.used
     }
 
-    /// Evaluations left before the current limit (0 when spent).
-    pub fn remaining(&self) -> u64 {
-        self.limit.saturating_sub(self.used)
-    }
-
     /// True when the current limit is spent: the solver must stop after its current iteration.
     pub fn exhausted(&self) -> bool {
         self.used >= self.limit
@@ -291,6 +282,10 @@ impl StopReason {
         }
     }
 }
+
+/// How many candidates a solver hands on (its best distinct points, [`SolverOutput::candidates`]):
+/// enough for a following chain stage to restart from several basins, few enough to stay cheap.
+pub const CANDIDATES: usize = 8;
 
 /// What a solver hands back besides what the [`Evaluator`] recorded.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,7 +1,7 @@
 //! argmin's particle swarm, seeded.
 //!
 //! argmin's `ParticleSwarm` (SPSO 2011 update, positions clamped to the box by argmin itself) is
-//! driven through the glue of [`super::nelder_mead`]: every cost call goes through the
+//! driven through [`super::argmin_glue`]: every cost call goes through the
 //! [`Evaluator`], the run stops as soon as the budget is spent (never one evaluation beyond it),
 //! and the generator argmin draws from is a `ChaCha8Rng` seeded from the run's `rng` (argmin's
 //! default would seed from the OS).
@@ -12,7 +12,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
-use super::nelder_mead::{BoxCost, Budgeted, Shared, distinct_candidates};
+use super::argmin_glue::{BoxCost, Budgeted, Shared, distinct_candidates};
 use super::{Evaluator, Solver, SolverOutput, StopReason};
 
 /// Settings of [`Pso`]; defaults are argmin's (Zambrano-Bigiarini et al., SPSO 2011).
