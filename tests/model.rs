@@ -358,3 +358,73 @@ fn wrap_keeps_angles_in_the_half_open_interval() {
         assert_eq!(wrap_deg(angle), wrapped, "{angle}");
     }
 }
+
+/// A design that assembles over the left turn but locks turning right: the metrics' lock and
+/// reach against a scan of the left-wheel angle in 0.001-degree steps to the first pose that does
+/// not close, refined by bisection (the right wheel's angle rises like a square root into the
+/// lock, so the last closing step alone would miss tenths of a degree of reach).
+#[test]
+fn a_right_turn_that_locks_matches_a_brute_force_scan() {
+    let objective = paper_objective(Configuration::PAPER);
+    let vehicle = Vehicle::default();
+    let mut rng = rng(41);
+    let mut found = 0;
+    for _ in 0..20_000 {
+        let x = random_design(&mut rng, 0.0);
+        let m = metrics::evaluate(&objective, &x, 401);
+        if !(m.assembles && m.right_locks) {
+            continue;
+        }
+        let linkage = Linkage::new(&vehicle, &x, Configuration::PAPER);
+        let pose_at = |left: f64| {
+            let (s, c) = left.to_radians().sin_cos();
+            linkage.pose(s, c)
+        };
+        // Walk the left wheel to the right (negative angles), following the right wheel's angle
+        // continuously from straight ahead, until the first pose that does not close.
+        let mut reach: f64 = 0.0;
+        let mut right = -linkage.outer_deg(&pose_at(0.0));
+        let mut bracket = None;
+        for k in 1..=90_000 {
+            let left = -(k as f64) * 1e-3;
+            let pose = pose_at(left);
+            if !pose.closes() {
+                bracket = Some((left + 1e-3, left));
+                break;
+            }
+            right -= wrap_deg(linkage.outer_deg(&pose) + right);
+            reach = reach.max(right);
+        }
+        let (mut closed, mut open) = bracket.expect("the scan finds the lock the metrics report");
+        for _ in 0..60 {
+            let mid = 0.5 * (closed + open);
+            if pose_at(mid).closes() {
+                closed = mid;
+            } else {
+                open = mid;
+            }
+        }
+        let at_lock = right - wrap_deg(linkage.outer_deg(&pose_at(closed)) + right);
+        let reach = reach.max(at_lock);
+        assert!(
+            reach < vehicle.max_inner_deg,
+            "{x:?}: reaches {reach} before locking at {closed}"
+        );
+        // At the lock both bisect to the f64 boundary of closing, where the square-root rise
+        // still leaves about 1e-6 degrees between neighbouring doubles. When the right wheel
+        // peaks before the lock, the metrics see the peak only at their 0.25-degree march steps,
+        // so they may fall short by the curvature there times (0.25 / 2)^2: under 1e-3 degrees.
+        let short = reach - m.right_reach_deg;
+        let tolerance = if at_lock >= reach { 1e-5 } else { 1e-3 };
+        assert!(
+            (-1e-5..tolerance).contains(&short),
+            "{x:?}: metrics reach {} vs scan {reach} (at the lock {at_lock}, left {closed})",
+            m.right_reach_deg
+        );
+        found += 1;
+        if found == 5 {
+            break;
+        }
+    }
+    assert_eq!(found, 5, "too few assembling designs lock turning right");
+}
