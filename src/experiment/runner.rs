@@ -7,7 +7,7 @@
 //!   `.runs/NNNNNN.run.csv`, each atomically (temporary file, sync, rename): a run whose
 //!   `.run.csv` exists is complete; anything else is redone on resume.
 //! - At the end `runs.csv` and `trace.csv` are written atomically in plan order and `.runs/` is
-//!   removed. Every file is replaced by [`atomic::write`] (synced, renamed, folder synced). Their contents depend only on the manifest (not on threads, shards or resumes); only
+//!   removed (renamed to `.runs.removed/` first, so a kill leaves it whole or not at all). Every file is replaced by [`atomic::write`] (synced, renamed, folder synced). Their contents depend only on the manifest (not on threads, shards or resumes); only
 //!   `wall_ms` and `provenance.toml` record the circumstances.
 
 use std::fs;
@@ -95,6 +95,10 @@ pub struct Summary {
 /// The files a results folder holds; `--force` removes exactly these.
 const OWN_FILES: [&str; 4] = ["runs.csv", "trace.csv", "provenance.toml", "manifest.toml"];
 const PARTIAL_DIR: &str = ".runs";
+/// `.runs/` renamed before it is removed, so that a kill during the removal leaves either the
+/// whole `.runs/` or debris under this name (removed by the next invocation), never a `.runs/`
+/// with some files gone.
+const REMOVED_DIR: &str = ".runs.removed";
 
 /// Runs `manifest` (its part `options.shard`) into `options.out`.
 pub fn execute(manifest: &Manifest, options: &RunOptions) -> Result<Summary, RunError> {
@@ -105,6 +109,10 @@ pub fn execute(manifest: &Manifest, options: &RunOptions) -> Result<Summary, Run
         .filter(|r| options.shard.contains(r))
         .collect();
     let partial = out.join(PARTIAL_DIR);
+    let debris = out.join(REMOVED_DIR);
+    if debris.exists() && out.join("provenance.toml").exists() {
+        fs::remove_dir_all(&debris).map_err(io(&debris))?;
+    }
     if options.resume && !partial.exists() && out.join("runs.csv").exists() {
         // A finished folder: if it is of the same manifest and shard, nothing is left to run and
         // nothing is touched.
@@ -266,9 +274,11 @@ pub(crate) fn claim_folder(out: &Path, force: bool, hint: &str) -> Result<(), Ru
             fs::remove_file(&path).map_err(io(&path))?;
         }
     }
-    let partial = out.join(PARTIAL_DIR);
-    if partial.exists() {
-        fs::remove_dir_all(&partial).map_err(io(&partial))?;
+    for dir in [PARTIAL_DIR, REMOVED_DIR] {
+        let dir = out.join(dir);
+        if dir.exists() {
+            fs::remove_dir_all(&dir).map_err(io(&dir))?;
+        }
     }
     atomic::sync_folder(out).map_err(io(out))
 }
@@ -375,8 +385,10 @@ fn finalize(out: &Path, runs: &[Run]) -> Result<Vec<RunRecord>, RunError> {
     let trace_csv = out.join("trace.csv");
     records::write_atomic(&trace_csv, &all_traces).map_err(io(&trace_csv))?;
     records::write_atomic(&runs_csv, &all_runs).map_err(io(&runs_csv))?;
-    fs::remove_dir_all(&partial).map_err(io(&partial))?;
+    let removed = out.join(REMOVED_DIR);
+    fs::rename(&partial, &removed).map_err(io(&partial))?;
     atomic::sync_folder(out).map_err(io(out))?;
+    fs::remove_dir_all(&removed).map_err(io(&removed))?;
     Ok(all_runs)
 }
 
