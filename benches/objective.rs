@@ -1,10 +1,13 @@
 //! The model's hot paths: the objective for n = 21 precision points (fast and straightforward
-//! forms), the residual vector with its exact Jacobian, and the 401-point metrics.
+//! forms), the residual vector with its exact Jacobian, both again for both turns with the
+//! transmission floor, and the 401-point metrics.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use steerbench::model::{Configuration, Objective, ObjectiveSettings, Vehicle, metrics, reference};
+use steerbench::model::{
+    Configuration, Objective, ObjectiveSettings, Turns, Vehicle, metrics, reference,
+};
 
 const PUBLIC_DESIGN: [f64; 6] = [8.0, 46.2289, 11.99238, 12.65971, 13.0, 296.04301];
 
@@ -33,6 +36,22 @@ fn model(c: &mut Criterion) {
     });
     group.bench_function("residuals_and_jacobian_n21", |b| {
         b.iter(|| objective.linearize(black_box(&x)))
+    });
+    // Both turns (41 precision points) with the four-joint transmission floor of SPEC §7.
+    let floored = Objective::new(
+        Vehicle::default(),
+        &ObjectiveSettings {
+            turns: Turns::Both,
+            min_transmission_deg: Some(35.0),
+            ..ObjectiveSettings::default()
+        },
+        Configuration::PAPER,
+    );
+    group.bench_function("objective_n21_both_floor", |b| {
+        b.iter(|| floored.value(black_box(&x)))
+    });
+    group.bench_function("residuals_and_jacobian_n21_both_floor", |b| {
+        b.iter(|| floored.linearize(black_box(&x)))
     });
     group.bench_function("metrics_401", |b| {
         b.iter(|| metrics::evaluate(&objective, black_box(&x), 401))

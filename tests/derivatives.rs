@@ -26,7 +26,9 @@ fn central_differences(f: impl Fn(&Design) -> Vec<f64>, x: &Design) -> DMatrix<f
     jacobian
 }
 
-/// Every entry agrees to 1e-6 relative to the larger of the entry and its row's scale.
+/// Every entry agrees to 1e-6 relative to the larger of the entry and its row's scale, plus 1e-10:
+/// the rounding error of a central difference of an O(1) residual with a step of 1e-6 to 1e-5
+/// (about `2^-52 |r| / h`), which matters in rows whose derivatives are all tiny.
 fn assert_close(exact: &DMatrix<f64>, numeric: &DMatrix<f64>, what: &str) {
     assert_eq!(exact.shape(), numeric.shape());
     for i in 0..exact.nrows() {
@@ -34,7 +36,7 @@ fn assert_close(exact: &DMatrix<f64>, numeric: &DMatrix<f64>, what: &str) {
         for j in 0..exact.ncols() {
             let (e, n) = (exact[(i, j)], numeric[(i, j)]);
             assert!(
-                (e - n).abs() <= 1e-6 * scale,
+                (e - n).abs() <= 1e-6 * scale + 1e-10,
                 "{what}: d r[{i}] / d x[{j}]: exact {e}, numeric {n}"
             );
         }
@@ -64,11 +66,14 @@ fn jacobians_match_central_differences_at_assembling_designs() {
         for configuration in Configuration::all() {
             for settings in settings_under_test() {
                 let objective = Objective::new(vehicle, &settings, configuration);
-                for _ in 0..4 {
+                for _ in 0..6 {
                     let Some(x) = random_assembling_design(&mut rng, &vehicle, configuration, 1e-3)
                     else {
                         continue;
                     };
+                    if near_a_kink(&objective, &x) {
+                        continue;
+                    }
                     check(&objective, &x);
                     checked += 1;
                 }
@@ -78,10 +83,31 @@ fn jacobians_match_central_differences_at_assembling_designs() {
     assert!(checked >= 100, "only {checked} designs checked");
 }
 
+/// True when `x` lies near a kink of the residuals, where a step of 1e-6 may cross it and the
+/// difference quotient mixes two slopes: an assembly constraint within 5 cm^2 of 0 (a triangle
+/// near toggle, where `max(0, g)` bends and the square roots steepen; the sampler's margin covers
+/// left turns only), or a transmission term within 2e-3 of a kink (`q = 0`, where `max(0, q)`
+/// bends, or `cos mu = 0`, where `|cos mu|` does).
+fn near_a_kink(objective: &Objective, x: &Design) -> bool {
+    let lin = objective.linearize(x);
+    let (assembly, transmission) = lin
+        .constraints
+        .as_slice()
+        .split_at(3 * objective.precision_deg().len());
+    let limit = objective
+        .min_transmission_deg()
+        .map_or(0.0, |floor| floor.to_radians().cos());
+    assembly.iter().any(|g| g.abs() <= 5.0)
+        || transmission
+            .iter()
+            .any(|q| q.abs() <= 2e-3 || (q + limit).abs() <= 2e-3)
+}
+
 #[test]
 fn jacobians_match_central_differences_where_the_penalty_acts() {
     // Designs whose triangles fail to close, or close, by a clear margin (|g| > 5 cm^2), so that
-    // max(0, g) and the square roots are smooth on the scale of the finite-difference step.
+    // max(0, g) and the square roots are smooth on the scale of the finite-difference step. (The
+    // transmission terms, at most 1 in size, never pass this filter: the next test checks them.)
     let mut rng = rng(11);
     let mut checked = 0;
     for configuration in Configuration::all() {
@@ -101,6 +127,65 @@ fn jacobians_match_central_differences_where_the_penalty_acts() {
         }
     }
     assert!(checked >= 48, "only {checked} designs checked");
+}
+
+#[test]
+fn jacobians_match_central_differences_where_the_transmission_floor_acts() {
+    // Both turns and a 35-degree floor at the four joints (SPEC §7): designs at which some
+    // transmission term is positive, every term clear of its kinks (|q| and |cos mu| = |q + limit|
+    // above 2e-3, far beyond what a step of 1e-6 moves them) and every assembly constraint clear
+    // of 0 as above. Each of the four joints must have been checked with its penalty acting, in
+    // each turning direction, and some of the designs must assemble at every precision point.
+    let settings = ObjectiveSettings {
+        turns: Turns::Both,
+        min_transmission_deg: Some(35.0),
+        ..ObjectiveSettings::default()
+    };
+    let mut rng = rng(12);
+    let (mut checked, mut assembled) = (0, 0);
+    // [joint][0: left turn, 1: right turn] counts of active terms in checked designs.
+    let mut active = [[0usize; 2]; 4];
+    for pivot in [Pivot::Offset, Pivot::ForeAft] {
+        let vehicle = Vehicle {
+            pivot,
+            ..Vehicle::default()
+        };
+        for configuration in Configuration::all() {
+            let objective = Objective::new(vehicle, &settings, configuration);
+            let points = objective.precision_deg().len();
+            let mut found = 0;
+            for _ in 0..3000 {
+                if found == 4 {
+                    break;
+                }
+                let x = random_design(&mut rng, 0.0);
+                let lin = objective.linearize(&x);
+                let (assembly, transmission) = lin.constraints.as_slice().split_at(3 * points);
+                if near_a_kink(&objective, &x) || transmission.iter().all(|&q| q <= 0.0) {
+                    continue;
+                }
+                check(&objective, &x);
+                found += 1;
+                checked += 1;
+                assembled += usize::from(assembly.iter().all(|&g| g < 0.0));
+                for (row, &q) in transmission.iter().enumerate() {
+                    let turn = usize::from(objective.precision_deg()[row / 4] < 0.0);
+                    active[row % 4][turn] += usize::from(q > 0.0);
+                }
+            }
+        }
+    }
+    assert!(checked >= 40, "only {checked} designs checked");
+    assert!(
+        assembled >= 10,
+        "only {assembled} assembling designs checked"
+    );
+    for (joint, counts) in ["C1", "D1", "D2", "C2"].iter().zip(active) {
+        assert!(
+            counts.iter().all(|&c| c > 0),
+            "{joint}: active terms (left, right) {counts:?}"
+        );
+    }
 }
 
 fn configuration_index(configuration: Configuration) -> usize {

@@ -358,3 +358,165 @@ fn wrap_keeps_angles_in_the_half_open_interval() {
         assert_eq!(wrap_deg(angle), wrapped, "{angle}");
     }
 }
+
+/// The committed `transmission` experiment's best (-1, -1, -1) design, rounded: the design of
+/// issue 12, whose 40-degree left turn runs at 44 degrees at C1 and 38 at D2.
+const TRANSMISSION_DESIGN: [f64; 6] = [8.0, 41.7756, 11.355, 20.0, 0.0, 306.555];
+
+#[test]
+fn transmission_angles_at_the_four_joints_match_an_independent_computation() {
+    // scripts/transmission_angles.py: the pose solved with angles (atan2 and acos, not eqs. 5-8's
+    // natural-coordinate form) and each angle from the law of cosines; columns C1, D1, D2, C2.
+    let reference: [(f64, [f64; 4]); 5] = [
+        (
+            0.0,
+            [
+                88.185656966496,
+                66.522232561973,
+                66.798872833866,
+                87.833678574409,
+            ],
+        ),
+        (
+            20.0,
+            [
+                66.318664375704,
+                82.610933828985,
+                51.011243505243,
+                73.149355874202,
+            ],
+        ),
+        (
+            40.0,
+            [
+                44.116293465467,
+                83.652391884043,
+                38.216803199342,
+                59.321844447415,
+            ],
+        ),
+        (
+            -20.0,
+            [
+                70.007239020412,
+                48.220932901931,
+                85.532207336124,
+                61.963190585598,
+            ],
+        ),
+        (
+            -33.0,
+            [
+                55.632834990781,
+                34.521877378409,
+                79.415074397071,
+                35.960878884078,
+            ],
+        ),
+    ];
+    let linkage = Linkage::new(
+        &Vehicle::default(),
+        &TRANSMISSION_DESIGN,
+        Configuration::PAPER,
+    );
+    for (left_deg, expected) in reference {
+        let (s, c) = f64::to_radians(left_deg).sin_cos();
+        let angles = linkage.pose(s, c).transmission_angles_deg(&linkage);
+        for (joint, (got, want)) in ["C1", "D1", "D2", "C2"]
+            .iter()
+            .zip(angles.iter().zip(expected))
+        {
+            assert!(
+                (got - want).abs() < 1e-8,
+                "{joint} at {left_deg}: {got} vs {want}"
+            );
+        }
+    }
+    // The metrics report the least of the four: 38.2 degrees at D2 at full left lock.
+    let objective = paper_objective(Configuration::PAPER);
+    let sweep = metrics::sweep(&objective, &TRANSMISSION_DESIGN, 401);
+    let last = sweep.left.last().unwrap();
+    assert_eq!(last.left_deg, 40.0);
+    assert!((last.min_transmission_deg() - 38.216803199342).abs() < 1e-8);
+}
+
+#[test]
+fn the_floor_penalizes_all_four_joints_in_both_turns() {
+    // With a 50-degree floor, P grows by sum_k sum_joints max(0, cos(mu) - cos 50)^2, the angles
+    // taken from the pose (acos of the actual directions) at every precision point of both turns.
+    let floor = 50.0;
+    let without = ObjectiveSettings {
+        turns: Turns::Both,
+        ..ObjectiveSettings::default()
+    };
+    let with = ObjectiveSettings {
+        min_transmission_deg: Some(floor),
+        ..without
+    };
+    let vehicle = Vehicle::default();
+    let x = TRANSMISSION_DESIGN;
+    let base = Objective::new(vehicle, &without, Configuration::PAPER);
+    let floored = Objective::new(vehicle, &with, Configuration::PAPER);
+    assert_eq!(base.breakdown(&x).penalty, 0.0, "the design assembles");
+    let linkage = Linkage::new(&vehicle, &x, Configuration::PAPER);
+    let limit = f64::to_radians(floor).cos();
+    let mut expected = 0.0;
+    let mut joints_below = [false; 4];
+    let mut right_turn_below = false;
+    for &left_deg in floored.precision_deg() {
+        let (s, c) = left_deg.to_radians().sin_cos();
+        let angles = linkage.pose(s, c).transmission_angles_deg(&linkage);
+        for (j, angle) in angles.iter().enumerate() {
+            let q = (angle.to_radians().cos() - limit).max(0.0);
+            expected += q * q;
+            joints_below[j] |= q > 0.0;
+            right_turn_below |= q > 0.0 && left_deg < 0.0;
+        }
+    }
+    assert_eq!(
+        joints_below, [true; 4],
+        "every joint falls below 50 degrees somewhere"
+    );
+    assert!(right_turn_below);
+    let got = floored.breakdown(&x).penalty;
+    assert!(
+        (got - expected).abs() <= 1e-12 * expected,
+        "{got} vs {expected}"
+    );
+    // The residual vector carries the same terms.
+    let r = floored.residuals(&x);
+    assert!((r.norm_squared() - floored.value(&x)).abs() <= 1e-12 * floored.value(&x));
+}
+
+#[test]
+fn a_right_turn_that_locks_reports_its_transmission_over_the_reachable_sweep() {
+    // The public design (pivot at e = 13) locks in a right turn: the march ends where a triangle
+    // goes flat, so the transmission angle there is 0 and is left out of the minimum.
+    let objective = paper_objective(Configuration::PAPER);
+    let sweep = metrics::sweep(&objective, &PUBLIC_DESIGN, 401);
+    assert!(sweep.right_locks && sweep.right_ends_at_lock);
+    let lock = sweep.right.last().unwrap();
+    assert!(lock.min_transmission_deg() < 0.01, "{lock:?}");
+    assert!(lock.inner_deg < objective.vehicle().max_inner_deg);
+    let m = metrics::evaluate(&objective, &PUBLIC_DESIGN, 401);
+    let reachable = &sweep.right[..sweep.right.len() - 1];
+    let expected = reachable
+        .iter()
+        .map(|p| p.min_transmission_deg())
+        .fold(90.0, f64::min);
+    assert!(m.right_locks);
+    assert_eq!(m.min_transmission_right_deg, expected);
+    // One sweep step before the lock the angle is small but no longer 0 by construction.
+    assert!(
+        m.min_transmission_right_deg > 1e-3,
+        "{}",
+        m.min_transmission_right_deg
+    );
+    // The error is still taken up to the lock (SPEC §3).
+    let max_err = sweep
+        .right
+        .iter()
+        .map(|p| p.error_deg.abs())
+        .fold(0.0, f64::max);
+    assert_eq!(m.max_err_right_deg, max_err);
+}

@@ -14,6 +14,10 @@
 //! triangle. The assembly constraint of eq. 15, `g = l^2 - r1^2 = -s^2 (r1^2/s^2 - alpha^2)`, falls
 //! out of the same numbers. A triangle that cannot close (`g > 0`) takes `h = 0` (SPEC §2), so the
 //! pose stays finite and the penalty of eq. 13 acts.
+//!
+//! The transmission angle at each of the four joints where a tie rod meets another link
+//! ([`TRANSMISSION_JOINTS`]: C1, D1, D2, C2; SPEC §7) is the angle between the two links' lines,
+//! folded into [0, 90] degrees: `mu = acos(|u.v| / (|u| |v|))`.
 
 // Lane loops index several arrays in lockstep; iterators over one of them would hide that.
 #![allow(clippy::needless_range_loop)]
@@ -86,6 +90,84 @@ fn triangulate_lanes<const L: usize>(
     (x, y, g)
 }
 
+/// A point of the linkage (SPEC §1), to name the ends of the links that meet at a joint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Node {
+    /// The left kingpin `A1 = (0, 0)`.
+    LeftKingpin,
+    /// `C1`, the left steering arm's end (eq. 3).
+    C1,
+    /// `D1`, the left tie rod's bellcrank end (eq. 6).
+    D1,
+    /// `D2`, the right tie rod's bellcrank end (eq. 7).
+    D2,
+    /// `C2`, the right steering arm's end (eq. 8).
+    C2,
+    /// The bellcrank pivot `B`.
+    Pivot,
+    /// The right kingpin `A2`.
+    RightKingpin,
+}
+
+/// The link a tie rod meets at a transmission joint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DrivenLink {
+    /// A steering arm (length `a`).
+    SteeringArm,
+    /// A bellcrank arm (length `c`).
+    BellcrankArm,
+}
+
+/// A joint where a tie rod meets another link: its transmission angle is the angle between the
+/// lines `at -> tie_rod_end` and `at -> link_end`, folded into [0, 90] degrees (SPEC §7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TransmissionJoint {
+    /// The joint's name (`C1`, `D1`, `D2`, `C2`).
+    pub name: &'static str,
+    /// The joint.
+    pub at: Node,
+    /// The other end of the tie rod.
+    pub tie_rod_end: Node,
+    /// The other end of the link the tie rod meets.
+    pub link_end: Node,
+    /// Which link that is.
+    pub link: DrivenLink,
+}
+
+/// The four transmission joints of SPEC §7, in the order every array of transmission angles uses:
+/// C1 (tie rod `C1D1` against steering arm `A1C1`), D1 (`C1D1` against bellcrank arm `BD1`),
+/// D2 (`D2C2` against bellcrank arm `BD2`), C2 (`D2C2` against steering arm `A2C2`).
+pub const TRANSMISSION_JOINTS: [TransmissionJoint; 4] = [
+    TransmissionJoint {
+        name: "C1",
+        at: Node::C1,
+        tie_rod_end: Node::D1,
+        link_end: Node::LeftKingpin,
+        link: DrivenLink::SteeringArm,
+    },
+    TransmissionJoint {
+        name: "D1",
+        at: Node::D1,
+        tie_rod_end: Node::C1,
+        link_end: Node::Pivot,
+        link: DrivenLink::BellcrankArm,
+    },
+    TransmissionJoint {
+        name: "D2",
+        at: Node::D2,
+        tie_rod_end: Node::C2,
+        link_end: Node::Pivot,
+        link: DrivenLink::BellcrankArm,
+    },
+    TransmissionJoint {
+        name: "C2",
+        at: Node::C2,
+        tie_rod_end: Node::D2,
+        link_end: Node::RightKingpin,
+        link: DrivenLink::SteeringArm,
+    },
+];
+
 /// `L` poses side by side (the fields of [`Pose`], one array per coordinate).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Poses<const L: usize> {
@@ -111,6 +193,22 @@ pub struct Poses<const L: usize> {
     pub g2: [f64; L],
     /// `l3^2 - b^2` (eq. 15).
     pub g3: [f64; L],
+}
+
+impl<const L: usize> Poses<L> {
+    /// The coordinates of a node in every lane.
+    #[inline(always)]
+    fn node(&self, linkage: &Linkage, node: Node) -> ([f64; L], [f64; L]) {
+        match node {
+            Node::LeftKingpin => ([0.0; L], [0.0; L]),
+            Node::C1 => (self.c1x, self.c1y),
+            Node::D1 => (self.d1x, self.d1y),
+            Node::D2 => (self.d2x, self.d2y),
+            Node::C2 => (self.c2x, self.c2y),
+            Node::Pivot => ([linkage.pivot.x; L], [linkage.pivot.y; L]),
+            Node::RightKingpin => ([linkage.right_kingpin.x; L], [linkage.right_kingpin.y; L]),
+        }
+    }
 }
 
 /// The linkage a design and a configuration make on a vehicle, with everything that does not
@@ -154,6 +252,31 @@ pub struct Pose {
 }
 
 impl Pose {
+    /// The position of a node in this pose.
+    pub fn node(&self, linkage: &Linkage, node: Node) -> Vector2<f64> {
+        match node {
+            Node::LeftKingpin => Vector2::zeros(),
+            Node::C1 => self.c1,
+            Node::D1 => self.d1,
+            Node::D2 => self.d2,
+            Node::C2 => self.c2,
+            Node::Pivot => linkage.pivot,
+            Node::RightKingpin => linkage.right_kingpin,
+        }
+    }
+
+    /// The transmission angles at the joints of [`TRANSMISSION_JOINTS`] (degrees, in [0, 90]),
+    /// from the actual directions of the links in this pose.
+    pub fn transmission_angles_deg(&self, linkage: &Linkage) -> [f64; 4] {
+        TRANSMISSION_JOINTS.map(|joint| {
+            let at = self.node(linkage, joint.at);
+            line_angle_deg(
+                self.node(linkage, joint.tie_rod_end) - at,
+                self.node(linkage, joint.link_end) - at,
+            )
+        })
+    }
+
     /// True when all three triangles close (every `g <= 0`, eq. 15).
     pub fn closes(&self) -> bool {
         self.constraints.iter().all(|&g| g <= 0.0)
@@ -249,6 +372,37 @@ impl Linkage {
             g2,
             g3,
         }
+    }
+
+    /// `|tie rod| |link|` at a transmission joint from the design lengths: `b a` at a steering arm,
+    /// `b c` at a bellcrank arm.
+    #[inline(always)]
+    pub fn joint_lengths(&self, joint: &TransmissionJoint) -> f64 {
+        self.tie_rod
+            * match joint.link {
+                DrivenLink::SteeringArm => self.arm,
+                DrivenLink::BellcrankArm => self.crank_arm,
+            }
+    }
+
+    /// `cos mu = u.v / (|u| |v|)` at each joint of [`TRANSMISSION_JOINTS`] in `L` poses, `u` along
+    /// the tie rod and `v` along the link it meets, both from the joint (SPEC §7). The norms are
+    /// the design lengths of [`Linkage::joint_lengths`], equal to the actual ones wherever the
+    /// triangles close, so no square root is taken; `|cos mu| <= cos(mu_min)` exactly when the
+    /// folded angle is at least `mu_min`. The objective's value and its Jacobian both read the
+    /// cosine from here.
+    #[inline(always)]
+    pub fn transmission_cosines<const L: usize>(&self, poses: &Poses<L>) -> [[f64; L]; 4] {
+        TRANSMISSION_JOINTS.map(|joint| {
+            let (jx, jy) = poses.node(self, joint.at);
+            let (ux, uy) = poses.node(self, joint.tie_rod_end);
+            let (vx, vy) = poses.node(self, joint.link_end);
+            let inv_lengths = 1.0 / self.joint_lengths(&joint).max(f64::MIN_POSITIVE);
+            std::array::from_fn(|l| {
+                ((ux[l] - jx[l]) * (vx[l] - jx[l]) + (uy[l] - jy[l]) * (vy[l] - jy[l]))
+                    * inv_lengths
+            })
+        })
     }
 
     /// `(sin delta_o, cos delta_o)` of the right wheel (eq. 10) read off the unit vector along

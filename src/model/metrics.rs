@@ -1,11 +1,20 @@
 //! What a design is worth to a mechanism designer, on a dense sweep (SPEC §3): the structural error
-//! of eq. 31 for left turns and for right turns (with lock detection), the transmission angles, the
-//! `delta` and `delta_A` curves of eqs. 28–29, and the design's status.
+//! of eq. 31 for left turns and for right turns (with lock detection), the transmission angles at
+//! the four joints of SPEC §7, the `delta` and `delta_A` curves of eqs. 28–29, and the design's
+//! status.
+//!
+//! A right turn that locks ends at the pose where a triangle goes flat: there a tie rod lies along
+//! the link it drives and that joint's transmission angle is 0 by construction. The lock pose
+//! bounds the reachable range but is not a pose the linkage can be driven through, so
+//! `min_transmission_right_deg` is taken over the reachable sweep, without it; the steering error
+//! is still taken up to the lock (SPEC §3). The angle falls continuously to 0 as the lock nears, so
+//! for a locking design this minimum is the angle about one sweep step before the lock (it shrinks
+//! as `sweep_points` grows): `right_locks` and `right_reach_deg` are what tell such a design.
 
 use serde::{Deserialize, Serialize};
 
 use super::design::Design;
-use super::kinematics::{Linkage, Pose, line_angle_deg, wrap_deg};
+use super::kinematics::{Linkage, Pose, wrap_deg};
 use super::objective::Objective;
 
 /// How far (degrees of the left wheel) the right-turn search drives the linkage before it gives up:
@@ -57,10 +66,9 @@ pub struct SweepPoint {
     pub ackermann_outer_deg: f64,
     /// Structural error `eps = delta_oA - delta_o` (eq. 31), in this turn's wheels.
     pub error_deg: f64,
-    /// Transmission angle at `D1` (tie rod `C1D1` against bellcrank arm `BD1`), in [0, 90].
-    pub transmission_d1_deg: f64,
-    /// Transmission angle at `C2` (tie rod `D2C2` against steering arm `A2C2`), in [0, 90].
-    pub transmission_c2_deg: f64,
+    /// Transmission angles at C1, D1, D2 and C2 (the order of
+    /// [`TRANSMISSION_JOINTS`](super::kinematics::TRANSMISSION_JOINTS)), each in [0, 90].
+    pub transmission_deg: [f64; 4],
     /// Whether all three triangles close here.
     pub closes: bool,
 }
@@ -76,9 +84,9 @@ impl SweepPoint {
         self.inner_deg - self.ackermann_outer_deg
     }
 
-    /// The smaller of the two transmission angles.
+    /// The least of the four transmission angles (SPEC §7).
     pub fn min_transmission_deg(&self) -> f64 {
-        self.transmission_d1_deg.min(self.transmission_c2_deg)
+        self.transmission_deg.iter().copied().fold(90.0, f64::min)
     }
 }
 
@@ -93,6 +101,18 @@ pub struct Sweep {
     /// True when the right wheel never reaches `delta_i,max` inner: a triangle stops closing first,
     /// or the left wheel passes [`RIGHT_TURN_LIMIT_DEG`].
     pub right_locks: bool,
+    /// True when the right turn ends where a triangle stops closing: the last point of `right` is
+    /// that lock pose (a transmission angle of 0 there by construction).
+    pub right_ends_at_lock: bool,
+}
+
+impl Sweep {
+    /// The right-turn points the linkage can be driven through: all of `right` but a final lock
+    /// pose.
+    pub fn right_reachable(&self) -> &[SweepPoint] {
+        let end = self.right.len() - usize::from(self.right_ends_at_lock && self.right.len() > 1);
+        &self.right[..end]
+    }
 }
 
 /// The metrics of SPEC §3 and §6 for one design, in the column order of `steerbench evaluate`.
@@ -110,7 +130,8 @@ pub struct Metrics {
     pub worst_inner_deg: f64,
     /// `max |eps|` over the right-turn sweep (degrees), up to the lock if it locks.
     pub max_err_right_deg: f64,
-    /// Smallest transmission angle over the left-turn sweep (degrees, in [0, 90]).
+    /// Smallest transmission angle of the four joints (SPEC §7) over the left-turn sweep (degrees,
+    /// in [0, 90]).
     pub min_transmission_deg: f64,
     /// Every triangle closes at every left-turn sweep point.
     pub assembles: bool,
@@ -126,7 +147,8 @@ pub struct Metrics {
     pub right_reach_deg: f64,
     /// The linkage cannot steer the right wheel to `delta_i,max` in a right turn.
     pub right_locks: bool,
-    /// Smallest transmission angle over the right-turn sweep (degrees).
+    /// Smallest transmission angle of the four joints over the reachable right-turn sweep (degrees;
+    /// a final lock pose excluded, see the module docs).
     pub min_transmission_right_deg: f64,
     /// `delta_o` in the straight-ahead pose (degrees).
     pub straight_outer_deg: f64,
@@ -158,7 +180,7 @@ pub fn sweep(objective: &Objective, x: &Design, points: usize) -> Sweep {
     let march = RightTurn::march(&linkage, max_inner);
     let reach = march.reach_deg.clamp(0.0, max_inner);
     let mut from = 0;
-    let right = (0..points)
+    let right: Vec<SweepPoint> = (0..points)
         .map(|j| {
             let inner_deg = reach * j as f64 / (points - 1) as f64;
             let left_deg = march.left_for_inner(&linkage, inner_deg, &mut from);
@@ -175,11 +197,18 @@ pub fn sweep(objective: &Objective, x: &Design, points: usize) -> Sweep {
             )
         })
         .collect();
-    let right_locks = march.locks;
+    // The last right point is the lock pose itself when the march ended at a lock and the right
+    // wheel's inner angle is largest there (a wheel still turning when the linkage locks).
+    let lock_left_deg = march.samples.last().map(|s| s.0);
+    let right_ends_at_lock: bool = march.ends_at_lock
+        && right
+            .last()
+            .is_some_and(|p: &SweepPoint| Some(p.left_deg) == lock_left_deg);
     Sweep {
         left,
         right,
-        right_locks,
+        right_locks: march.locks,
+        right_ends_at_lock,
     }
 }
 
@@ -216,11 +245,19 @@ pub fn evaluate(objective: &Objective, x: &Design, points: usize) -> Metrics {
         right_reach_deg,
         right_locks: sweep.right_locks,
         min_transmission_deg: left.min_transmission,
-        min_transmission_right_deg: right.min_transmission,
+        min_transmission_right_deg: min_transmission(sweep.right_reachable()),
         straight_outer_deg,
         assembles,
         status,
     }
+}
+
+/// The smallest transmission angle of the four joints over some sweep points (90 for none).
+fn min_transmission(points: &[SweepPoint]) -> f64 {
+    points
+        .iter()
+        .map(SweepPoint::min_transmission_deg)
+        .fold(90.0, f64::min)
 }
 
 /// Max, RMS and location of the structural error, and the smallest transmission angle, of a sweep.
@@ -247,9 +284,9 @@ impl ErrorSummary {
                 summary.worst_inner = p.inner_deg;
             }
             sum_sq += p.error_deg * p.error_deg;
-            summary.min_transmission = summary.min_transmission.min(p.min_transmission_deg());
         }
         summary.rms = (sum_sq / points.len().max(1) as f64).sqrt();
+        summary.min_transmission = min_transmission(points);
         summary
     }
 }
@@ -292,14 +329,7 @@ fn finish_point(
         outer_deg,
         ackermann_outer_deg,
         error_deg: finite_angle(wrap_deg(ackermann_outer_deg - outer_deg)),
-        transmission_d1_deg: finite_angle(line_angle_deg(
-            pose.c1 - pose.d1,
-            linkage.pivot - pose.d1,
-        )),
-        transmission_c2_deg: finite_angle(line_angle_deg(
-            pose.d2 - pose.c2,
-            linkage.right_kingpin - pose.c2,
-        )),
+        transmission_deg: pose.transmission_angles_deg(linkage).map(finite_angle),
         closes: pose.closes(),
     }
 }
@@ -315,6 +345,8 @@ struct RightTurn {
     reach_deg: f64,
     /// True unless the right wheel reached `delta_i,max`.
     locks: bool,
+    /// True when the last sample is a lock pose (a triangle about to stop closing).
+    ends_at_lock: bool,
 }
 
 impl RightTurn {
@@ -322,6 +354,7 @@ impl RightTurn {
         let (straight, straight_outer) = pose_at(linkage, 0.0);
         let mut samples = vec![(0.0, -straight_outer)];
         let mut locks = true;
+        let mut ends_at_lock = false;
         if straight.closes() {
             let steps = (RIGHT_TURN_LIMIT_DEG / RIGHT_TURN_STEP_DEG).round() as usize;
             for k in 1..=steps {
@@ -341,6 +374,7 @@ impl RightTurn {
                         }
                     }
                     samples.push((closed, follow(pose_at(linkage, closed).1)));
+                    ends_at_lock = true;
                     break;
                 }
                 let inner = follow(outer);
@@ -366,6 +400,7 @@ impl RightTurn {
             samples,
             reach_deg: if locks { reach_deg } else { max_inner_deg },
             locks,
+            ends_at_lock,
         }
     }
 
@@ -381,6 +416,10 @@ impl RightTurn {
             return x0;
         }
         let (x1, y1) = self.samples[*from + 1];
+        if y1 == target {
+            // The end of the march itself (the reach), which may be a lock pose.
+            return x1;
+        }
         let reference = y0;
         let inner_at = |left: f64| reference - wrap_deg(pose_at(linkage, left).1 + reference);
         let (mut lo, mut flo, mut hi, mut fhi) = (x0, y0 - target, x1, y1 - target);

@@ -3,7 +3,7 @@
 //! `F(x) = sum_k f_k^2 + kappa P(x)` with the Ackermann residual of eq. 2,
 //! `f_k = sin(delta_i,k - delta_o,k) - (w/l) sin(delta_i,k) sin(delta_o,k)`, and the penalty
 //! `P = sum_k sum_j max(0, g_j,k)^2` of eqs. 13–14 on the assembly constraints of eq. 15 (plus, when
-//! asked for, a transmission-angle floor, SPEC §3).
+//! asked for, a transmission-angle floor at the four joints of SPEC §7).
 //!
 //! The residual is linear in `(sin delta_o, cos delta_o)`, which are read off the unit vector
 //! along `C2 - A2` (eq. 10): with the sines and cosines of the precision angles computed once per
@@ -18,7 +18,7 @@ use nalgebra::{DMatrix, DVector, RowSVector, SMatrix, Vector2};
 use serde::{Deserialize, Serialize};
 
 use super::design::{BETA, Design, N_VARS};
-use super::kinematics::{Linkage, MIN_BASE_SQ, perp};
+use super::kinematics::{DrivenLink, Linkage, MIN_BASE_SQ, Node, Poses, TRANSMISSION_JOINTS, perp};
 use super::{Configuration, Vehicle};
 
 /// Which turning directions the objective's precision points cover (SPEC §3).
@@ -54,7 +54,8 @@ pub struct ObjectiveSettings {
     pub turns: Turns,
     /// Points of the dense sweep on which metrics are computed.
     pub sweep_points: usize,
-    /// Optional floor on both transmission angles (degrees), added to the penalty.
+    /// Optional floor on the four transmission angles of SPEC §7 (degrees), added to the
+    /// penalty at every precision point of every turning direction optimized.
     pub min_transmission_deg: Option<f64>,
 }
 
@@ -140,7 +141,8 @@ pub struct Linearization {
     /// `dr/dx`, one row per residual.
     pub jacobian: DMatrix<f64>,
     /// Constraints that must be `<= 0`: `g_j,k` of eq. 15 (point-major, three per point), then the
-    /// transmission terms `q_j,k = |cos mu_j,k| - cos(mu_min)` when a floor is set.
+    /// transmission terms `q_j,k = |cos mu_j,k| - cos(mu_min)` when a floor is set (point-major,
+    /// one per joint of [`TRANSMISSION_JOINTS`]).
     pub constraints: DVector<f64>,
     /// `d constraints / dx`.
     pub constraint_jacobian: DMatrix<f64>,
@@ -161,6 +163,8 @@ pub struct Objective {
     /// `cos(mu_min)`: a transmission angle folded into [0, 90] is at least `mu_min` exactly when
     /// `|cos mu| <= cos(mu_min)`.
     transmission_cos_limit: Option<f64>,
+    /// The floor `mu_min` itself (degrees).
+    min_transmission_deg: Option<f64>,
     track_ratio: f64,
 }
 
@@ -188,6 +192,7 @@ impl Objective {
             transmission_cos_limit: settings
                 .min_transmission_deg
                 .map(|deg| deg.to_radians().cos()),
+            min_transmission_deg: settings.min_transmission_deg,
             track_ratio: vehicle.track_ratio(),
         }
     }
@@ -207,20 +212,30 @@ impl Objective {
         &self.precision_deg
     }
 
+    /// The transmission-angle floor (degrees), if any.
+    pub fn min_transmission_deg(&self) -> Option<f64> {
+        self.min_transmission_deg
+    }
+
     /// `kappa`.
     pub fn kappa(&self) -> f64 {
         self.kappa
     }
 
+    /// Transmission terms per precision point: one per joint when a floor is set, else none.
+    fn transmission_terms(&self) -> usize {
+        TRANSMISSION_JOINTS.len() * usize::from(self.transmission_cos_limit.is_some())
+    }
+
     /// Length of the residual vector: one Ackermann residual and three assembly terms per
-    /// precision point, plus two transmission terms per point when a floor is set.
+    /// precision point, plus four transmission terms per point when a floor is set.
     pub fn residual_count(&self) -> usize {
-        self.precision.len() * (4 + 2 * usize::from(self.transmission_cos_limit.is_some()))
+        self.precision.len() * (4 + self.transmission_terms())
     }
 
     /// Length of the constraint vector of [`Linearization::constraints`].
     pub fn constraint_count(&self) -> usize {
-        self.precision.len() * (3 + 2 * usize::from(self.transmission_cos_limit.is_some()))
+        self.precision.len() * (3 + self.transmission_terms())
     }
 
     /// `F(x)` (eq. 17): the hot path of every solver.
@@ -253,22 +268,15 @@ impl Objective {
                 violation_sq[l] = chunk.weight[l] * (v1 * v1 + v2 * v2 + v3 * v3);
             }
             if let Some(limit) = self.transmission_cos_limit {
-                // cos mu at D1 (tie rod C1D1 against bellcrank arm BD1) and at C2 (tie rod D2C2
-                // against steering arm A2C2), with the design lengths as the norms (equal to the
-                // actual ones wherever the triangles close).
-                let tie_crank = (linkage.tie_rod * linkage.crank_arm).max(f64::MIN_POSITIVE);
-                let tie_arm = (linkage.tie_rod * linkage.arm).max(f64::MIN_POSITIVE);
+                // The floor at the four joints of SPEC §7: q = max(0, |cos mu| - cos mu_min).
+                let cosines = linkage.transmission_cosines(&poses);
                 for l in 0..LANES {
-                    let at_d1 = ((poses.c1x[l] - poses.d1x[l]) * (linkage.pivot.x - poses.d1x[l])
-                        + (poses.c1y[l] - poses.d1y[l]) * (linkage.pivot.y - poses.d1y[l]))
-                        / tie_crank;
-                    let at_c2 = ((poses.d2x[l] - poses.c2x[l])
-                        * (linkage.right_kingpin.x - poses.c2x[l])
-                        + (poses.d2y[l] - poses.c2y[l]) * (linkage.right_kingpin.y - poses.c2y[l]))
-                        / tie_arm;
-                    let q1 = (at_d1.abs() - limit).max(0.0);
-                    let q2 = (at_c2.abs() - limit).max(0.0);
-                    violation_sq[l] += chunk.weight[l] * (q1 * q1 + q2 * q2);
+                    let mut sum = 0.0;
+                    for cos_mu in &cosines {
+                        let q = (cos_mu[l].abs() - limit).max(0.0);
+                        sum += q * q;
+                    }
+                    violation_sq[l] += chunk.weight[l] * sum;
                 }
             }
             for l in 0..LANES {
@@ -292,7 +300,7 @@ impl Objective {
     /// through eqs. 3–10 (see [`TangentPoint`]).
     pub fn linearize(&self, x: &Design) -> Linearization {
         let n = self.precision.len();
-        let with_transmission = self.transmission_cos_limit.is_some();
+        let terms = self.transmission_terms();
         let mut residuals = DVector::zeros(self.residual_count());
         let mut jacobian = DMatrix::zeros(self.residual_count(), N_VARS);
         let mut constraints = DVector::zeros(self.constraint_count());
@@ -304,6 +312,7 @@ impl Objective {
             grad: unit_column(4, self.vehicle.pivot_direction()),
         };
         let right_kingpin = TangentPoint::constant(linkage.right_kingpin);
+        let left_kingpin = TangentPoint::constant(Vector2::zeros());
         let [a, b, c, d] = [x[0], x[1], x[2], x[3]];
         let (da, db, dc) = (unit_row(0), unit_row(1), unit_row(2));
         let dbeta_rad = unit_row(BETA) * std::f64::consts::PI / 180.0;
@@ -364,35 +373,62 @@ impl Objective {
             }
 
             if let Some(limit) = self.transmission_cos_limit {
-                // At D1: tie rod C1D1 against bellcrank arm BD1; at C2: tie rod D2C2 against the
-                // steering arm A2C2. cos mu = u.v / (|u| |v|) with the design lengths as norms.
-                let joints = [
-                    (&c1, &d1, &pivot, b * c, b * dc + c * db),
-                    (&d2, &c2, &right_kingpin, b * a, b * da + a * db),
-                ];
-                for (j, (end, joint, other, norms, dnorms)) in joints.into_iter().enumerate() {
-                    let u = end.value - joint.value;
-                    let v = other.value - joint.value;
-                    let du = end.grad - joint.grad;
-                    let dv = other.grad - joint.grad;
-                    let dot = u.dot(&v);
-                    let ddot = u.transpose() * dv + v.transpose() * du;
-                    let safe_norms = norms.max(f64::MIN_POSITIVE);
-                    let cos_mu = dot / safe_norms;
-                    let dcos_mu = ddot / safe_norms - (dot / (safe_norms * safe_norms)) * dnorms;
+                // cos mu = u.v / N at each joint of SPEC §7 (the value from
+                // Linkage::transmission_cosines), N = |tie rod| |link| from the design lengths, so
+                // d cos mu = (u^T dv + v^T du) / N - cos mu dN / N.
+                let pose = Poses::<1> {
+                    c1x: [c1.value.x],
+                    c1y: [c1.value.y],
+                    d1x: [d1.value.x],
+                    d1y: [d1.value.y],
+                    d2x: [d2.value.x],
+                    d2y: [d2.value.y],
+                    c2x: [c2.value.x],
+                    c2y: [c2.value.y],
+                    g1: [g1],
+                    g2: [g2],
+                    g3: [g3],
+                };
+                let cosines = linkage.transmission_cosines(&pose);
+                let node = |node: Node| match node {
+                    Node::LeftKingpin => &left_kingpin,
+                    Node::C1 => &c1,
+                    Node::D1 => &d1,
+                    Node::D2 => &d2,
+                    Node::C2 => &c2,
+                    Node::Pivot => &pivot,
+                    Node::RightKingpin => &right_kingpin,
+                };
+                for (j, joint) in TRANSMISSION_JOINTS.iter().enumerate() {
+                    let (at, end, other) = (
+                        node(joint.at),
+                        node(joint.tie_rod_end),
+                        node(joint.link_end),
+                    );
+                    let u = end.value - at.value;
+                    let v = other.value - at.value;
+                    let ddot = u.transpose() * (other.grad - at.grad)
+                        + v.transpose() * (end.grad - at.grad);
+                    let (link, dlink) = match joint.link {
+                        DrivenLink::SteeringArm => (a, da),
+                        DrivenLink::BellcrankArm => (c, dc),
+                    };
+                    let lengths = linkage.joint_lengths(joint).max(f64::MIN_POSITIVE);
+                    let cos_mu = cosines[j][0];
+                    let dcos_mu = (ddot - cos_mu * (link * db + b * dlink)) / lengths;
                     let q = cos_mu.abs() - limit;
                     let dq = cos_mu.signum() * dcos_mu;
-                    let row = 3 * n + 2 * k + j;
-                    constraints[row] = q;
-                    constraint_jacobian.set_row(row, &dq);
+                    let row = terms * k + j;
+                    constraints[3 * n + row] = q;
+                    constraint_jacobian.set_row(3 * n + row, &dq);
                     if q > 0.0 {
-                        residuals[4 * n + 2 * k + j] = self.sqrt_kappa * q;
-                        jacobian.set_row(4 * n + 2 * k + j, &(self.sqrt_kappa * dq));
+                        residuals[4 * n + row] = self.sqrt_kappa * q;
+                        jacobian.set_row(4 * n + row, &(self.sqrt_kappa * dq));
                     }
                 }
             }
         }
-        debug_assert!(with_transmission || residuals.len() == 4 * n);
+        debug_assert_eq!(residuals.len(), (4 + terms) * n);
         Linearization {
             residuals,
             jacobian,
