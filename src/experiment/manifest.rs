@@ -3,6 +3,11 @@
 //!
 //! Every field but `name`, `[[solver]]` and its `kind` has the paper's value or the default
 //! documented on its field. Unknown fields are errors.
+//!
+//! A `[sweep]` table (SPEC §7) names one or two numeric fields of `[vehicle]` or `[objective]` by
+//! dotted path, each with a list of values; every value passes the same check as the field itself
+//! ([`set_numeric_field`]), and the experiment runs at every point of their product
+//! ([`Sweep::points`]). A swept value replaces the field's value in its table.
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -126,8 +131,134 @@ pub struct Manifest {
     pub solver_tables: Vec<SolverEntry>,
     /// The solvers with their settings, in manifest order.
     pub solvers: Vec<SolverSpec>,
+    /// The `[sweep]` table (default: none).
+    pub sweep: Sweep,
     /// The manifest text as read, kept for provenance.
     pub source: String,
+}
+
+/// One swept field: its dotted path (`vehicle.track`) and its values, in manifest order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweptField {
+    /// The dotted path, also the column name in `runs.csv` and `trace.csv`.
+    pub path: String,
+    /// The values, each valid for the field.
+    pub values: Vec<f64>,
+}
+
+/// The `[sweep]` table: zero, one or two swept fields, ordered by path.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Sweep {
+    /// The swept fields.
+    pub fields: Vec<SweptField>,
+}
+
+impl Sweep {
+    /// Most fields a sweep may name (SPEC §7).
+    pub const MAX_FIELDS: usize = 2;
+
+    /// The dotted paths, in column order.
+    pub fn names(&self) -> Vec<String> {
+        self.fields.iter().map(|f| f.path.clone()).collect()
+    }
+
+    /// Every point of the product of the fields' values, the first field varying slowest; one
+    /// empty point without a sweep, so an unswept plan is a one-point sweep.
+    pub fn points(&self) -> Vec<Vec<f64>> {
+        self.fields.iter().fold(vec![Vec::new()], |points, field| {
+            points
+                .iter()
+                .flat_map(|point| {
+                    field.values.iter().map(move |&value| {
+                        let mut next = point.clone();
+                        next.push(value);
+                        next
+                    })
+                })
+                .collect()
+        })
+    }
+}
+
+impl Manifest {
+    /// The vehicle and objective settings at a point of [`Sweep::points`]: the manifest's, with
+    /// each swept field set to the point's value (checked when the manifest was read).
+    pub fn problem_at(&self, point: &[f64]) -> (Vehicle, ObjectiveSettings) {
+        let (mut vehicle, mut settings) = (self.vehicle, self.objective);
+        for (field, &value) in self.sweep.fields.iter().zip(point) {
+            set_numeric_field(&field.path, value, &mut vehicle, &mut settings)
+                .expect("sweep values are checked when the manifest is read");
+        }
+        (vehicle, settings)
+    }
+}
+
+/// The numeric fields of `[vehicle]` and `[objective]` (the ones a sweep may name).
+pub const NUMERIC_FIELDS: [&str; 8] = [
+    "vehicle.track",
+    "vehicle.wheelbase",
+    "vehicle.pivot_y",
+    "vehicle.max_inner_deg",
+    "objective.precision_points",
+    "objective.penalty",
+    "objective.sweep_points",
+    "objective.min_transmission_deg",
+];
+
+/// Sets the numeric field at `path` (one of [`NUMERIC_FIELDS`]) to `value` after checking it: the
+/// one statement of each field's range, used for the tables and for sweep values alike. The error
+/// says what is wrong with the value.
+pub fn set_numeric_field(
+    path: &str,
+    value: f64,
+    vehicle: &mut Vehicle,
+    settings: &mut ObjectiveSettings,
+) -> Result<(), String> {
+    let positive_length = |v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(format!("{v} must be a positive length"))
+        }
+    };
+    let whole = |v: f64, minimum: f64| {
+        if v.fract() == 0.0 && v >= minimum && v < 9.0e15 {
+            Ok(v as usize)
+        } else if v.fract() != 0.0 || !v.is_finite() {
+            Err("must be a whole number".to_string())
+        } else {
+            Err(format!("{v} must be at least {minimum}"))
+        }
+    };
+    match path {
+        "vehicle.track" => vehicle.track = positive_length(value)?,
+        "vehicle.wheelbase" => vehicle.wheelbase = positive_length(value)?,
+        "vehicle.pivot_y" if value.is_finite() => vehicle.pivot_y = value,
+        "vehicle.pivot_y" => return Err("must be finite".into()),
+        "vehicle.max_inner_deg" if value > 0.0 && value < 90.0 => vehicle.max_inner_deg = value,
+        "vehicle.max_inner_deg" => return Err(format!("{value} must lie in (0, 90) degrees")),
+        "objective.precision_points" => settings.precision_points = whole(value, 2.0)?,
+        "objective.sweep_points" => settings.sweep_points = whole(value, 2.0)?,
+        "objective.penalty" if value.is_finite() && value >= 0.0 => settings.penalty = value,
+        "objective.penalty" => {
+            return Err(format!("{value} must be a finite non-negative number"));
+        }
+        // A floor of 0 holds nothing: it is no floor (so a sweep can start from the unconstrained
+        // problem).
+        "objective.min_transmission_deg" if value == 0.0 => settings.min_transmission_deg = None,
+        "objective.min_transmission_deg" if value > 0.0 && value < 90.0 => {
+            settings.min_transmission_deg = Some(value);
+        }
+        "objective.min_transmission_deg" => {
+            return Err(format!("{value} must lie in [0, 90) degrees"));
+        }
+        _ => {
+            return Err(format!(
+                "is not a numeric field of [vehicle] or [objective]; expected one of {NUMERIC_FIELDS:?}"
+            ));
+        }
+    }
+    Ok(())
 }
 
 impl Manifest {
@@ -154,7 +285,11 @@ struct RawManifest {
     objective: Option<RawObjective>,
     bounds: Option<RawBounds>,
     solver: Option<Vec<Spanned<toml::Table>>>,
+    sweep: Option<Spanned<RawSweep>>,
 }
+
+/// `[sweep]`: dotted field path to its list of values, each value with its place in the text.
+type RawSweep = BTreeMap<String, Spanned<Vec<Spanned<f64>>>>;
 
 /// A whole number, written as an integer or as a float with no fraction (`budget = 1e5`).
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -345,6 +480,10 @@ impl<'a> Context<'a> {
         let (objective, fixed) = self.objective(raw.objective, &bounds)?;
         let solver_tables = self.solvers(raw.solver.unwrap_or_default())?;
         let solvers = solvers::specs(self.path, self.source, &solver_tables)?;
+        let sweep = match raw.sweep {
+            None => Sweep::default(),
+            Some(table) => self.sweep(table, &vehicle, &objective)?,
+        };
         Ok(Manifest {
             name,
             description: raw.description.unwrap_or_default(),
@@ -358,8 +497,62 @@ impl<'a> Context<'a> {
             bounds,
             solver_tables,
             solvers,
+            sweep,
             source: self.source.to_string(),
         })
+    }
+
+    /// The `[sweep]` table: one or two known numeric fields, each with a non-empty list of
+    /// distinct values that pass the field's own check.
+    fn sweep(
+        &self,
+        table: Spanned<RawSweep>,
+        vehicle: &Vehicle,
+        objective: &ObjectiveSettings,
+    ) -> Result<Sweep, ManifestError> {
+        let span = table.span();
+        let table = table.into_inner();
+        if table.is_empty() || table.len() > Sweep::MAX_FIELDS {
+            return Err(self.error(
+                span,
+                "sweep",
+                format!(
+                    "names {} fields; a sweep names one or two (SPEC §7)",
+                    table.len()
+                ),
+            ));
+        }
+        let mut fields = Vec::new();
+        for (path, values) in table {
+            let field = format!("sweep.{path}");
+            let values_span = values.span();
+            let values = values.into_inner();
+            if !NUMERIC_FIELDS.contains(&path.as_str()) {
+                return Err(self.error(
+                    values_span,
+                    &field,
+                    format!(
+                        "{path:?} is not a numeric field of [vehicle] or [objective]; expected one                          of {NUMERIC_FIELDS:?}"
+                    ),
+                ));
+            }
+            if values.is_empty() {
+                return Err(self.error(values_span, &field, "the list of values is empty"));
+            }
+            let mut seen: Vec<f64> = Vec::new();
+            for value in values {
+                let (value_span, value) = (value.span(), value.into_inner());
+                let (mut v, mut o) = (*vehicle, *objective);
+                set_numeric_field(&path, value, &mut v, &mut o)
+                    .map_err(|message| self.error(value_span.clone(), &field, message))?;
+                if seen.contains(&value) {
+                    return Err(self.error(value_span, &field, format!("{value} is listed twice")));
+                }
+                seen.push(value);
+            }
+            fields.push(SweptField { path, values: seen });
+        }
+        Ok(Sweep { fields })
     }
 
     /// An integer field with a default and a minimum.
@@ -429,42 +622,20 @@ impl<'a> Context<'a> {
     fn vehicle(&self, raw: Option<RawVehicle>) -> Result<Vehicle, ManifestError> {
         let mut vehicle = Vehicle::default();
         let Some(raw) = raw else { return Ok(vehicle) };
-        let positive = |v: &Spanned<f64>, field: &str| {
-            if v.get_ref().is_finite() && *v.get_ref() > 0.0 {
-                Ok(*v.get_ref())
-            } else {
-                Err(self.error(
-                    v.span(),
-                    field,
-                    format!("{} must be a positive length", v.get_ref()),
-                ))
-            }
-        };
-        if let Some(v) = &raw.track {
-            vehicle.track = positive(v, "vehicle.track")?;
-        }
-        if let Some(v) = &raw.wheelbase {
-            vehicle.wheelbase = positive(v, "vehicle.wheelbase")?;
-        }
         if let Some(v) = raw.pivot {
             vehicle.pivot = v.into_inner();
         }
-        if let Some(v) = &raw.pivot_y {
-            if !v.get_ref().is_finite() {
-                return Err(self.error(v.span(), "vehicle.pivot_y", "must be finite"));
+        let mut unused = ObjectiveSettings::default();
+        for (path, v) in [
+            ("vehicle.track", &raw.track),
+            ("vehicle.wheelbase", &raw.wheelbase),
+            ("vehicle.pivot_y", &raw.pivot_y),
+            ("vehicle.max_inner_deg", &raw.max_inner_deg),
+        ] {
+            if let Some(v) = v {
+                set_numeric_field(path, *v.get_ref(), &mut vehicle, &mut unused)
+                    .map_err(|message| self.error(v.span(), path, message))?;
             }
-            vehicle.pivot_y = *v.get_ref();
-        }
-        if let Some(v) = &raw.max_inner_deg {
-            let value = *v.get_ref();
-            if !(value > 0.0 && value < 90.0) {
-                return Err(self.error(
-                    v.span(),
-                    "vehicle.max_inner_deg",
-                    format!("{value} must lie in (0, 90) degrees"),
-                ));
-            }
-            vehicle.max_inner_deg = value;
         }
         Ok(vehicle)
     }
@@ -526,38 +697,31 @@ impl<'a> Context<'a> {
         let Some(raw) = raw else {
             return Ok((settings, fixed));
         };
-        if let Some(v) = &raw.precision_points {
-            settings.precision_points =
-                self.count(Some(v.clone()), "objective.precision_points", 21, 2)? as usize;
-        }
-        if let Some(v) = &raw.sweep_points {
-            settings.sweep_points =
-                self.count(Some(v.clone()), "objective.sweep_points", 401, 2)? as usize;
-        }
-        if let Some(v) = &raw.penalty {
-            let value = *v.get_ref();
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(self.error(
-                    v.span(),
-                    "objective.penalty",
-                    format!("{value} must be a finite non-negative number"),
-                ));
+        let mut unused = Vehicle::default();
+        for (path, v) in [
+            ("objective.precision_points", &raw.precision_points),
+            ("objective.sweep_points", &raw.sweep_points),
+        ] {
+            if let Some(v) = v {
+                let n = v
+                    .get_ref()
+                    .whole()
+                    .ok_or_else(|| self.error(v.span(), path, "must be a whole number"))?;
+                set_numeric_field(path, n as f64, &mut unused, &mut settings)
+                    .map_err(|message| self.error(v.span(), path, message))?;
             }
-            settings.penalty = value;
+        }
+        for (path, v) in [
+            ("objective.penalty", &raw.penalty),
+            ("objective.min_transmission_deg", &raw.min_transmission_deg),
+        ] {
+            if let Some(v) = v {
+                set_numeric_field(path, *v.get_ref(), &mut unused, &mut settings)
+                    .map_err(|message| self.error(v.span(), path, message))?;
+            }
         }
         if let Some(v) = raw.turns {
             settings.turns = v.into_inner();
-        }
-        if let Some(v) = &raw.min_transmission_deg {
-            let value = *v.get_ref();
-            if !(value > 0.0 && value < 90.0) {
-                return Err(self.error(
-                    v.span(),
-                    "objective.min_transmission_deg",
-                    format!("{value} must lie in (0, 90) degrees"),
-                ));
-            }
-            settings.min_transmission_deg = Some(value);
         }
         if let Some(v) = raw.fixed {
             let span = v.span();

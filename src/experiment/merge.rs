@@ -63,15 +63,24 @@ pub fn merge(out: &Path, shards: &[PathBuf], force: bool) -> Result<usize, RunEr
     let manifest = manifest::load(&manifest_path).map_err(|e| RunError::Input(e.to_string()))?;
     let expected = plan(&manifest).len();
 
-    let mut runs: Vec<RunRecord> = Vec::new();
-    let mut traces: Vec<TraceRecord> = Vec::new();
+    // Rows with their sweep values (SPEC §7), which travel with them.
+    let names = manifest.sweep.names();
+    let mut runs: Vec<(RunRecord, Vec<f64>)> = Vec::new();
+    let mut traces: Vec<(TraceRecord, Vec<f64>)> = Vec::new();
     for dir in shards {
-        runs.extend(records::read::<RunRecord>(&dir.join("runs.csv")).map_err(RunError::Input)?);
-        traces
-            .extend(records::read::<TraceRecord>(&dir.join("trace.csv")).map_err(RunError::Input)?);
+        runs.extend(
+            records::read_with::<RunRecord>(&dir.join("runs.csv"), &names)
+                .map_err(RunError::Input)?,
+        );
+        traces.extend(
+            records::read_with::<TraceRecord>(&dir.join("trace.csv"), &names)
+                .map_err(RunError::Input)?,
+        );
     }
-    runs.sort_by_key(|r| r.run);
-    traces.sort_by_key(|t| t.run);
+    runs.sort_by_key(|r| r.0.run);
+    traces.sort_by_key(|t| t.0.run);
+    let (runs, run_values): (Vec<RunRecord>, Vec<Vec<f64>>) = runs.into_iter().unzip();
+    let (traces, trace_values): (Vec<TraceRecord>, Vec<Vec<f64>>) = traces.into_iter().unzip();
     for pair in runs.windows(2) {
         if pair[0].run == pair[1].run {
             return Err(RunError::Input(format!(
@@ -105,8 +114,9 @@ pub fn merge(out: &Path, shards: &[PathBuf], force: bool) -> Result<usize, RunEr
         out.join("runs.csv"),
     );
     fs::write(&manifest_copy, &manifest.source).map_err(io(&manifest_copy))?;
-    records::write_atomic(&trace_csv, &traces).map_err(io(&trace_csv))?;
-    records::write_atomic(&runs_csv, &runs).map_err(io(&runs_csv))?;
+    records::write_atomic_with(&trace_csv, &traces, &names, &trace_values)
+        .map_err(io(&trace_csv))?;
+    records::write_atomic_with(&runs_csv, &runs, &names, &run_values).map_err(io(&runs_csv))?;
     let merged = Provenance {
         shard: Shard::WHOLE.to_string(),
         runs: expected,

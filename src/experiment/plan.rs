@@ -1,5 +1,7 @@
-//! The plan of an experiment: solvers x configurations x replicates, each run with a stable index
-//! and a seed that depends only on the master seed, the configuration and the replicate.
+//! The plan of an experiment: sweep points x configurations x replicates x solvers (SPEC §7), each
+//! run with a stable index and a seed that depends only on the master seed, the configuration and
+//! the replicate, so every sweep value of a replicate shares its seed (paired across values) and
+//! an unswept manifest plans exactly as before (one sweep point).
 
 use std::fmt;
 use std::str::FromStr;
@@ -10,9 +12,11 @@ use crate::model::Configuration;
 /// One run of the plan.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Run {
-    /// Position in the plan (configuration-major, then replicate, then the standalone solvers in
-    /// manifest order).
+    /// Position in the plan (sweep-point-major, then configuration, then replicate, then the
+    /// standalone solvers in manifest order).
     pub index: usize,
+    /// Index into [`Sweep::points`](super::manifest::Sweep::points) (0 without a sweep).
+    pub sweep_point: usize,
     /// Index of the solver in the manifest.
     pub solver: usize,
     /// The assembly configuration.
@@ -26,17 +30,20 @@ pub struct Run {
 /// Every run of a manifest, in plan order.
 pub fn plan(manifest: &Manifest) -> Vec<Run> {
     let mut runs = Vec::new();
-    for configuration in manifest.configurations.to_vec() {
-        for replicate in 0..manifest.replicates {
-            let seed = run_seed(manifest.seed, configuration, replicate);
-            for solver in manifest.standalone_solvers() {
-                runs.push(Run {
-                    index: runs.len(),
-                    solver,
-                    configuration,
-                    replicate,
-                    seed,
-                });
+    for sweep_point in 0..manifest.sweep.points().len() {
+        for configuration in manifest.configurations.to_vec() {
+            for replicate in 0..manifest.replicates {
+                let seed = run_seed(manifest.seed, configuration, replicate);
+                for solver in manifest.standalone_solvers() {
+                    runs.push(Run {
+                        index: runs.len(),
+                        sweep_point,
+                        solver,
+                        configuration,
+                        replicate,
+                        seed,
+                    });
+                }
             }
         }
     }
@@ -148,6 +155,7 @@ mod tests {
                 let runs: Vec<Run> = (0..total)
                     .map(|index| Run {
                         index,
+                        sweep_point: 0,
                         solver: 0,
                         configuration: Configuration::PAPER,
                         replicate: 0,

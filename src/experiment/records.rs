@@ -1,5 +1,10 @@
 //! The rows of `runs.csv` and `trace.csv` (SPEC §6): tidy, one observation per row, columns named
 //! so that pandas and R read them as they are.
+//!
+//! A swept experiment (SPEC §7) appends one column per swept field, named by its dotted path, after
+//! every column of the row type: the row types stay plain serde structs whose fixed columns can
+//! grow, and the sweep values travel beside them ([`write_atomic_with`], [`read_with`]). Readers
+//! that do not know the sweep read the fixed columns as before (serde ignores the extra ones).
 
 use std::fs;
 use std::io::Write;
@@ -103,6 +108,29 @@ pub struct TraceRecord {
 /// Writes rows as CSV with a header to `path` atomically: a temporary file in the same folder,
 /// flushed and synced, then renamed over `path`. A reader sees the old file or the whole new one.
 pub fn write_atomic<T: Table>(path: &Path, rows: &[T]) -> std::io::Result<()> {
+    write_atomic_with(path, rows, &[], &[])
+}
+
+/// [`write_atomic`] with the columns `names` appended after the row type's, row `i` holding
+/// `values[i]` (one value per name).
+pub fn write_atomic_with<T: Table>(
+    path: &Path,
+    rows: &[T],
+    names: &[String],
+    values: &[Vec<f64>],
+) -> std::io::Result<()> {
+    let bytes = append_columns(table_bytes(rows)?, names, values)?;
+    let tmp = path.with_extension("tmp");
+    {
+        let mut file = fs::File::create(&tmp)?;
+        file.write_all(&bytes)?;
+        file.sync_all()?;
+    }
+    fs::rename(&tmp, path)
+}
+
+/// The CSV text of `rows` with its header (the header alone when there are no rows).
+fn table_bytes<T: Table>(rows: &[T]) -> std::io::Result<Vec<u8>> {
     let mut bytes = Vec::new();
     {
         let mut writer = csv::Writer::from_writer(&mut bytes);
@@ -115,13 +143,85 @@ pub fn write_atomic<T: Table>(path: &Path, rows: &[T]) -> std::io::Result<()> {
         // csv writes no header without a row; an empty table still gets its header.
         bytes = format!("{}\n", T::HEADER).into_bytes();
     }
-    let tmp = path.with_extension("tmp");
-    {
-        let mut file = fs::File::create(&tmp)?;
-        file.write_all(&bytes)?;
-        file.sync_all()?;
+    Ok(bytes)
+}
+
+/// CSV text with the columns `names` appended to its header and `values[i]` to its row `i`.
+fn append_columns(
+    bytes: Vec<u8>,
+    names: &[String],
+    values: &[Vec<f64>],
+) -> std::io::Result<Vec<u8>> {
+    if names.is_empty() {
+        return Ok(bytes);
     }
-    fs::rename(&tmp, path)
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(bytes.as_slice());
+    let mut out = Vec::new();
+    {
+        let mut writer = csv::Writer::from_writer(&mut out);
+        for (i, record) in reader.byte_records().enumerate() {
+            let mut record = record.map_err(std::io::Error::other)?;
+            if i == 0 {
+                names
+                    .iter()
+                    .for_each(|name| record.push_field(name.as_bytes()));
+            } else {
+                let row = values.get(i - 1).filter(|row| row.len() == names.len());
+                let row = row.ok_or_else(|| {
+                    std::io::Error::other(format!("row {i} has no value for every swept column"))
+                })?;
+                row.iter()
+                    .for_each(|value| record.push_field(value.to_string().as_bytes()));
+            }
+            writer
+                .write_byte_record(&record)
+                .map_err(std::io::Error::other)?;
+        }
+        writer.flush()?;
+    }
+    Ok(out)
+}
+
+/// Reads all rows of a CSV file with the values of the columns `names` (in that order) beside
+/// each; a missing or non-numeric column is an error naming the file.
+pub fn read_with<T: for<'de> Deserialize<'de>>(
+    path: &Path,
+    names: &[String],
+) -> Result<Vec<(T, Vec<f64>)>, String> {
+    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let mut reader = csv::Reader::from_path(path).map_err(|e| fail(&e))?;
+    let headers = reader.headers().map_err(|e| fail(&e))?.clone();
+    let columns = names
+        .iter()
+        .map(|name| {
+            headers
+                .iter()
+                .position(|h| h == name)
+                .ok_or_else(|| fail(&format!("no column `{name}` for the swept field")))
+        })
+        .collect::<Result<Vec<usize>, String>>()?;
+    let mut rows = Vec::new();
+    for (line, record) in reader.records().enumerate() {
+        let record = record.map_err(|e| fail(&e))?;
+        let row: T = record.deserialize(Some(&headers)).map_err(|e| fail(&e))?;
+        let values = columns
+            .iter()
+            .zip(names)
+            .map(|(&c, name)| {
+                record[c].parse::<f64>().map_err(|_| {
+                    fail(&format!(
+                        "row {}: `{name}` = {:?} is not a number",
+                        line + 1,
+                        &record[c]
+                    ))
+                })
+            })
+            .collect::<Result<Vec<f64>, String>>()?;
+        rows.push((row, values));
+    }
+    Ok(rows)
 }
 
 /// Reads all rows of a CSV file.

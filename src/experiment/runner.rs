@@ -145,7 +145,7 @@ pub fn execute(manifest: &Manifest, options: &RunOptions) -> Result<Summary, Run
             .par_iter()
             .map(|run| {
                 let (record, trace) = execute_run(manifest, run);
-                write_run(&partial, &record, &trace)?;
+                write_run(&partial, manifest, run, &record, &trace)?;
                 if record.status == Status::Ok {
                     let mut best = best.lock().expect("no panics while held");
                     *best = best.min(record.max_err_deg);
@@ -167,7 +167,7 @@ pub fn execute(manifest: &Manifest, options: &RunOptions) -> Result<Summary, Run
         });
     }
 
-    let records = finalize(out, &runs)?;
+    let records = finalize(out, manifest, &runs)?;
     provenance.threads = threads;
     provenance.finished = now_utc();
     provenance.write(out).map_err(io(out))?;
@@ -304,30 +304,54 @@ fn is_done(partial: &Path, run: &Run) -> bool {
     matches!((records, traces), (Ok(r), Ok(_)) if r.len() == 1 && r[0].run == run.index)
 }
 
-fn write_run(partial: &Path, record: &RunRecord, trace: &[TraceRecord]) -> Result<(), RunError> {
+/// Writes a finished run's files, each row followed by the run's sweep values (SPEC §7).
+fn write_run(
+    partial: &Path,
+    manifest: &Manifest,
+    run: &Run,
+    record: &RunRecord,
+    trace: &[TraceRecord],
+) -> Result<(), RunError> {
+    let names = manifest.sweep.names();
+    let point = &manifest.sweep.points()[run.sweep_point];
     let trace_path = trace_file(partial, record.run);
-    records::write_atomic(&trace_path, trace).map_err(io(&trace_path))?;
+    let trace_values = vec![point.clone(); trace.len()];
+    records::write_atomic_with(&trace_path, trace, &names, &trace_values)
+        .map_err(io(&trace_path))?;
     let run_path = run_file(partial, record.run);
-    records::write_atomic(&run_path, std::slice::from_ref(record)).map_err(io(&run_path))
+    records::write_atomic_with(
+        &run_path,
+        std::slice::from_ref(record),
+        &names,
+        std::slice::from_ref(point),
+    )
+    .map_err(io(&run_path))
 }
 
 /// Writes `runs.csv` and `trace.csv` in plan order from the per-run files, then removes them.
-fn finalize(out: &Path, runs: &[Run]) -> Result<Vec<RunRecord>, RunError> {
+fn finalize(out: &Path, manifest: &Manifest, runs: &[Run]) -> Result<Vec<RunRecord>, RunError> {
     let partial = out.join(PARTIAL_DIR);
     let runs_csv = out.join("runs.csv");
+    let names = manifest.sweep.names();
     let mut all_runs = Vec::with_capacity(runs.len());
     let mut all_traces = Vec::new();
     for run in runs {
-        let mut record: Vec<RunRecord> =
-            records::read(&run_file(&partial, run.index)).map_err(RunError::Io)?;
-        let trace: Vec<TraceRecord> =
-            records::read(&trace_file(&partial, run.index)).map_err(RunError::Io)?;
-        all_runs.append(&mut record);
-        all_traces.extend(trace);
+        all_runs.extend(
+            records::read_with::<RunRecord>(&run_file(&partial, run.index), &names)
+                .map_err(RunError::Io)?,
+        );
+        all_traces.extend(
+            records::read_with::<TraceRecord>(&trace_file(&partial, run.index), &names)
+                .map_err(RunError::Io)?,
+        );
     }
+    let (all_traces, trace_values): (Vec<TraceRecord>, Vec<Vec<f64>>) =
+        all_traces.into_iter().unzip();
+    let (all_runs, run_values): (Vec<RunRecord>, Vec<Vec<f64>>) = all_runs.into_iter().unzip();
     let trace_csv = out.join("trace.csv");
-    records::write_atomic(&trace_csv, &all_traces).map_err(io(&trace_csv))?;
-    records::write_atomic(&runs_csv, &all_runs).map_err(io(&runs_csv))?;
+    records::write_atomic_with(&trace_csv, &all_traces, &names, &trace_values)
+        .map_err(io(&trace_csv))?;
+    records::write_atomic_with(&runs_csv, &all_runs, &names, &run_values).map_err(io(&runs_csv))?;
     fs::remove_dir_all(&partial).map_err(io(&partial))?;
     Ok(all_runs)
 }
@@ -336,7 +360,8 @@ fn finalize(out: &Path, runs: &[Run]) -> Result<Vec<RunRecord>, RunError> {
 /// design and the thinned trace. Depends only on the manifest and the run.
 pub fn execute_run(manifest: &Manifest, run: &Run) -> (RunRecord, Vec<TraceRecord>) {
     let spec = &manifest.solvers[run.solver];
-    let objective = Objective::new(manifest.vehicle, &manifest.objective, run.configuration);
+    let (vehicle, settings) = manifest.problem_at(&manifest.sweep.points()[run.sweep_point]);
+    let objective = Objective::new(vehicle, &settings, run.configuration);
     let problem = Problem::new(
         objective,
         &manifest.bounds.lower,
@@ -348,7 +373,7 @@ pub fn execute_run(manifest: &Manifest, run: &Run) -> (RunRecord, Vec<TraceRecor
     let clock = Instant::now();
     let outcome = solve::run(solver.as_ref(), &problem, manifest.budget, &mut rng);
     let wall_ms = clock.elapsed().as_secs_f64() * 1e3;
-    let sweep_points = manifest.objective.sweep_points;
+    let sweep_points = settings.sweep_points;
     let m = metrics::evaluate(problem.objective(), &outcome.design, sweep_points);
     let [t1, t2, t3] = run.configuration.signs();
     let [a, b, c, d, e, beta] = outcome.design;

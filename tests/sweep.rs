@@ -1,0 +1,237 @@
+//! Sweeps in manifests (SPEC §7): the plan's product and paired seeds, swept results equal to
+//! unswept reruns of each value through shards, resume and merge, and bad sweep fields located.
+
+use std::fs;
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+
+use steerbench::experiment::manifest;
+use steerbench::experiment::plan::plan;
+
+const BASE: &str = r#"
+name = "swept"
+seed = 5
+replicates = 2
+configurations = [[-1, -1, -1], [1, -1, -1]]
+budget = 600
+
+[objective]
+turns = "both"
+fixed = { e = 0.0 }
+
+[[solver]]
+kind = "ga"
+population = 10
+
+[[solver]]
+kind = "nelder_mead"
+"#;
+
+fn steerbench(dir: &Path, args: &[&str]) -> Output {
+    let output = Command::new(env!("CARGO_BIN_EXE_steerbench"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .output()
+        .expect("the binary runs");
+    assert!(
+        output.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+/// The rows of a CSV file as maps from column name to text.
+fn rows(path: &Path) -> Vec<Vec<(String, String)>> {
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            headers
+                .iter()
+                .zip(r.iter())
+                .map(|(h, v)| (h.to_string(), v.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+fn without(row: &[(String, String)], columns: &[&str]) -> Vec<(String, String)> {
+    row.iter()
+        .filter(|(h, _)| !columns.contains(&h.as_str()))
+        .cloned()
+        .collect()
+}
+
+fn value<'a>(row: &'a [(String, String)], column: &str) -> &'a str {
+    &row.iter().find(|(h, _)| h == column).unwrap().1
+}
+
+#[test]
+fn the_plan_is_the_product_with_seeds_paired_across_sweep_values() {
+    let text = format!(
+        "{BASE}\n[sweep]\n\"vehicle.track\" = [60, 76, 90]\n\"vehicle.max_inner_deg\" = [35, 45]\n"
+    );
+    let m = manifest::parse(Path::new("m.toml"), &text).unwrap();
+    assert_eq!(m.sweep.names(), ["vehicle.max_inner_deg", "vehicle.track"]);
+    let points = m.sweep.points();
+    assert_eq!(points.len(), 6);
+    assert_eq!(points[0], [35.0, 60.0]);
+    assert_eq!(points[5], [45.0, 90.0]);
+    let runs = plan(&m);
+    // 6 points x 2 configurations x 2 replicates x 2 solvers.
+    assert_eq!(runs.len(), 6 * 2 * 2 * 2);
+    assert!(runs.iter().enumerate().all(|(i, r)| r.index == i));
+    let unswept = manifest::parse(Path::new("m.toml"), BASE).unwrap();
+    let base_plan = plan(&unswept);
+    for (k, block) in runs.chunks(base_plan.len()).enumerate() {
+        for (run, base) in block.iter().zip(&base_plan) {
+            assert_eq!(run.sweep_point, k);
+            // Paired: the same seed, solver, configuration and replicate at every sweep point.
+            assert_eq!(
+                (run.seed, run.solver, run.configuration, run.replicate),
+                (base.seed, base.solver, base.configuration, base.replicate)
+            );
+        }
+        // Each point's problem is the manifest's with the point's values.
+        let (vehicle, _) = m.problem_at(&points[k]);
+        assert_eq!([vehicle.max_inner_deg, vehicle.track], points[k][..]);
+        assert_eq!(vehicle.wheelbase, 140.0);
+    }
+}
+
+#[test]
+fn a_swept_run_through_shards_resume_and_merge_equals_unswept_reruns_of_each_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let swept = format!("{BASE}\n[sweep]\n\"objective.min_transmission_deg\" = [0, 30]\n");
+    fs::write(d.join("swept.toml"), &swept).unwrap();
+    // Shard 1 interrupted after one run and resumed; shard 2 straight through; merged.
+    steerbench(
+        d,
+        &[
+            "run",
+            "swept.toml",
+            "--out",
+            "s1",
+            "--shard",
+            "1/2",
+            "--stop-after",
+            "1",
+        ],
+    );
+    steerbench(
+        d,
+        &[
+            "run",
+            "swept.toml",
+            "--out",
+            "s1",
+            "--shard",
+            "1/2",
+            "--resume",
+        ],
+    );
+    steerbench(d, &["run", "swept.toml", "--out", "s2", "--shard", "2/2"]);
+    steerbench(d, &["merge", "--out", "merged", "s1", "s2"]);
+    let merged_runs = rows(&d.join("merged/runs.csv"));
+    let merged_trace = rows(&d.join("merged/trace.csv"));
+    let column = "objective.min_transmission_deg";
+    // The sweep column comes last, after every fixed column.
+    assert_eq!(merged_runs[0].last().unwrap().0, column);
+    assert_eq!(merged_trace[0].last().unwrap().0, column);
+    assert_eq!(merged_runs.len(), 2 * 8);
+    for floor in ["0", "30"] {
+        let text = BASE.replace(
+            "turns = \"both\"",
+            &format!("turns = \"both\"\nmin_transmission_deg = {floor}"),
+        );
+        let name = format!("floor{floor}.toml");
+        fs::write(d.join(&name), text).unwrap();
+        let out = format!("floor{floor}");
+        steerbench(d, &["run", &name, "--out", &out]);
+        let single = rows(&d.join(&out).join("runs.csv"));
+        let swept_rows: Vec<_> = merged_runs
+            .iter()
+            .filter(|r| value(r, column) == floor)
+            .collect();
+        assert_eq!(swept_rows.len(), single.len());
+        for (a, b) in swept_rows.iter().zip(&single) {
+            assert_eq!(
+                without(a, &["wall_ms", "run", column]),
+                without(b, &["wall_ms", "run"])
+            );
+        }
+        let single_trace = rows(&d.join(&out).join("trace.csv"));
+        let swept_trace: Vec<_> = merged_trace
+            .iter()
+            .filter(|r| value(r, column) == floor)
+            .collect();
+        assert_eq!(swept_trace.len(), single_trace.len());
+        for (a, b) in swept_trace.iter().zip(&single_trace) {
+            assert_eq!(without(a, &["run", column]), without(b, &["run"]));
+        }
+    }
+    // The floor changed the answer (the sweep did something).
+    let floors: Vec<&str> = merged_runs.iter().map(|r| value(r, "objective")).collect();
+    assert_ne!(floors[..8], floors[8..]);
+}
+
+#[test]
+fn bad_sweep_fields_are_located() {
+    let cases: [(&str, &str, &str); 6] = [
+        (
+            "\"vehicle.tread\" = [70, 80]",
+            "sweep.vehicle.tread",
+            "not a numeric field",
+        ),
+        (
+            "\"vehicle.pivot\" = [1, 2]",
+            "sweep.vehicle.pivot",
+            "not a numeric field",
+        ),
+        (
+            "\"objective.min_transmission_deg\" = [10, 95]",
+            "sweep.objective.min_transmission_deg",
+            "95 must lie in [0, 90)",
+        ),
+        (
+            "\"vehicle.track\" = [70, -1]",
+            "sweep.vehicle.track",
+            "positive length",
+        ),
+        ("\"vehicle.track\" = []", "sweep.vehicle.track", "empty"),
+        (
+            "\"objective.precision_points\" = [21, 10.5]",
+            "sweep.objective.precision_points",
+            "whole number",
+        ),
+    ];
+    // The [sweep] header is on line 20 of the manifest, so the field's line is 21.
+    let header_line = BASE.lines().count() + 2;
+    for (entry, field, message) in cases {
+        let text = format!("{BASE}\n[sweep]\n{entry}\n");
+        let error = manifest::parse(Path::new("m.toml"), &text)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.starts_with(&format!("m.toml:{}:", header_line + 1)),
+            "{error}"
+        );
+        assert!(error.contains(&format!("field `{field}`")), "{error}");
+        assert!(error.contains(message), "{error}");
+    }
+    let three = format!(
+        "{BASE}\n[sweep]\n\"vehicle.track\" = [70]\n\"vehicle.wheelbase\" = [140]\n\"vehicle.pivot_y\" = [-27]\n"
+    );
+    let error = manifest::parse(Path::new("m.toml"), &three)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("field `sweep`") && error.contains("one or two"),
+        "{error}"
+    );
+}
