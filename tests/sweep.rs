@@ -175,6 +175,46 @@ fn a_swept_run_through_shards_resume_and_merge_equals_unswept_reruns_of_each_val
             assert_eq!(without(a, &["run", column]), without(b, &["run"]));
         }
     }
+    // The report over the sweep: one sweep.csv row per floor, configuration and solver, and a
+    // Pareto front whose listed designs no ok run of runs.csv dominates.
+    steerbench(d, &["report", "merged"]);
+    let table = rows(&d.join("merged/sweep.csv"));
+    assert_eq!(table.len(), 2 * 2 * 2);
+    assert!(d.join("merged/figures/pareto.svg").exists());
+    assert!(
+        d.join("merged/figures/sweep-objective-min_transmission_deg.svg")
+            .exists()
+    );
+    let ok: Vec<(f64, f64)> = merged_runs
+        .iter()
+        .filter(|r| value(r, "status") == "ok")
+        .map(|r| {
+            let num = |c: &str| value(r, c).parse::<f64>().unwrap();
+            (
+                num("max_err_deg").max(num("max_err_right_deg")),
+                num("min_transmission_deg").min(num("min_transmission_right_deg")),
+            )
+        })
+        .collect();
+    let summary = fs::read_to_string(d.join("merged/sweep.md")).unwrap();
+    let front = summary.split("## Pareto front").nth(1).unwrap();
+    let listed: Vec<(f64, f64)> = front
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| transmission"))
+        .map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            (cells[2].parse().unwrap(), cells[1].parse().unwrap())
+        })
+        .collect();
+    assert!(!listed.is_empty());
+    for &(e, m) in &listed {
+        // Printed to four significant digits: dominance beyond that resolution.
+        let beaten = ok
+            .iter()
+            .any(|&(e2, m2)| e2 < e * (1.0 - 1e-3) && m2 > m * (1.0 + 1e-3));
+        assert!(!beaten, "({e}, {m}) is dominated");
+    }
+
     // The floor changed the answer (the sweep did something).
     let floors: Vec<&str> = merged_runs.iter().map(|r| value(r, "objective")).collect();
     assert_ne!(floors[..8], floors[8..]);

@@ -9,6 +9,7 @@
 
 pub mod figures;
 pub mod stats;
+pub mod sweep;
 pub mod tables;
 
 use std::collections::BTreeMap;
@@ -337,6 +338,7 @@ pub fn report(dir: &Path) -> Result<Vec<PathBuf>, String> {
     for (name, svg) in figures::all(&results)? {
         write(figures_dir.join(name), &svg, &mut written)?;
     }
+    written.extend(sweep::write(&results)?);
     Ok(written)
 }
 

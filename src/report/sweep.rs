@@ -1,0 +1,495 @@
+//! The report over a sweep (SPEC §7): for each point of the sweep, per configuration and solver,
+//! the best and the median dense-sweep error of the `ok` runs with the achieved minimum
+//! transmission angle, as `sweep.csv`, a Markdown table in `sweep.md` and one figure per swept
+//! field; and, when the transmission floor is swept, the Pareto front of
+//! (max error, min transmission angle) over every `ok` final design.
+//!
+//! A design's error is `max |eps|` (eq. 31) over the turning directions its objective includes
+//! (the larger of `max_err_deg` and `max_err_right_deg` when `turns = "both"`), and its
+//! transmission angle the least of the four joints' (SPEC §7) over the same directions. A design
+//! `p` dominates `q` when `err_p <= err_q` and `mu_p >= mu_q`, one of them strictly; the front is
+//! the set of designs no other design dominates.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use plotters::prelude::*;
+
+use super::Results;
+use super::stats;
+use super::tables::{configuration_label, sig};
+use crate::experiment::records::{self, RunRecord};
+use crate::model::{Status, Turns};
+
+/// An `ok` final design with its sweep values, error and transmission angle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweptRun {
+    /// The run's row.
+    pub run: RunRecord,
+    /// Its sweep values, in the order of [`Sweep::names`](crate::experiment::manifest::Sweep::names).
+    pub point: Vec<f64>,
+    /// Max structural error over the directions optimized (degrees).
+    pub error_deg: f64,
+    /// Least transmission angle over the directions optimized (degrees).
+    pub transmission_deg: f64,
+}
+
+/// Which of `points` (`(error, transmission)`: error minimized, transmission maximized) no other
+/// point dominates.
+pub fn non_dominated(points: &[(f64, f64)]) -> Vec<bool> {
+    points
+        .iter()
+        .map(|&(e, m)| {
+            !points
+                .iter()
+                .any(|&(e2, m2)| e2 <= e && m2 >= m && (e2 < e || m2 > m))
+        })
+        .collect()
+}
+
+/// Reads the runs of a swept folder with their sweep values (nothing when it is not swept).
+fn swept_runs(results: &Results) -> Result<Vec<SweptRun>, String> {
+    let names = results.manifest.sweep.names();
+    if names.is_empty() {
+        return Ok(Vec::new());
+    }
+    let both = results.manifest.objective.turns == Turns::Both;
+    let rows = records::read_with::<RunRecord>(&results.dir.join("runs.csv"), &names)?;
+    Ok(rows
+        .into_iter()
+        .map(|(run, point)| {
+            let (error_deg, transmission_deg) = if both {
+                (
+                    run.max_err_deg.max(run.max_err_right_deg),
+                    run.min_transmission_deg.min(run.min_transmission_right_deg),
+                )
+            } else {
+                (run.max_err_deg, run.min_transmission_deg)
+            };
+            SweptRun {
+                run,
+                point,
+                error_deg,
+                transmission_deg,
+            }
+        })
+        .collect())
+}
+
+/// One row of `sweep.csv`: a sweep point, a configuration and a solver.
+struct Row {
+    point: Vec<f64>,
+    configuration: (i8, i8, i8),
+    solver: String,
+    runs: usize,
+    ok: Vec<SweptRun>,
+}
+
+fn rows(results: &Results, runs: &[SweptRun]) -> Vec<Row> {
+    let mut out: Vec<Row> = Vec::new();
+    for point in results.manifest.sweep.points() {
+        for configuration in results.configurations() {
+            let [t1, t2, t3] = configuration.signs();
+            for solver in results.solvers() {
+                let here: Vec<&SweptRun> = runs
+                    .iter()
+                    .filter(|r| {
+                        r.point == point
+                            && (r.run.t1, r.run.t2, r.run.t3) == (t1, t2, t3)
+                            && r.run.solver == solver
+                    })
+                    .collect();
+                if here.is_empty() {
+                    continue;
+                }
+                out.push(Row {
+                    point: point.clone(),
+                    configuration: (t1, t2, t3),
+                    solver: solver.clone(),
+                    runs: here.len(),
+                    ok: here
+                        .into_iter()
+                        .filter(|r| r.run.status == Status::Ok)
+                        .cloned()
+                        .collect(),
+                });
+            }
+        }
+    }
+    out
+}
+
+impl Row {
+    /// The best `ok` run (least error).
+    fn best(&self) -> Option<&SweptRun> {
+        self.ok
+            .iter()
+            .min_by(|a, b| a.error_deg.total_cmp(&b.error_deg))
+    }
+
+    fn median_error(&self) -> Option<f64> {
+        let errors: Vec<f64> = self.ok.iter().map(|r| r.error_deg).collect();
+        (!errors.is_empty()).then(|| stats::median(&errors))
+    }
+}
+
+/// Writes `sweep.csv`, `sweep.md` and the sweep figures of a swept folder; nothing for an unswept
+/// one. Returns the files written.
+pub fn write(results: &Results) -> Result<Vec<PathBuf>, String> {
+    let runs = swept_runs(results)?;
+    if runs.is_empty() {
+        return Ok(Vec::new());
+    }
+    let names = results.manifest.sweep.names();
+    let rows = rows(results, &runs);
+    let mut written = Vec::new();
+    let mut put = |name: String, text: String| -> Result<(), String> {
+        let path = results.dir.join(name);
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        written.push(path);
+        Ok(())
+    };
+
+    let empty = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
+    let mut csv = names.join(",");
+    csv.push_str(
+        ",t1,t2,t3,solver,runs,ok,best_err_deg,median_err_deg,best_transmission_deg,\
+         median_transmission_deg\n",
+    );
+    for row in &rows {
+        let best = row.best();
+        let transmissions: Vec<f64> = row.ok.iter().map(|r| r.transmission_deg).collect();
+        let median_transmission =
+            (!transmissions.is_empty()).then(|| stats::median(&transmissions));
+        let (t1, t2, t3) = row.configuration;
+        let point: Vec<String> = row.point.iter().map(f64::to_string).collect();
+        writeln!(
+            csv,
+            "{},{t1},{t2},{t3},{},{},{},{},{},{},{}",
+            point.join(","),
+            row.solver,
+            row.runs,
+            row.ok.len(),
+            empty(best.map(|b| b.error_deg)),
+            empty(row.median_error()),
+            empty(best.map(|b| b.transmission_deg)),
+            empty(median_transmission),
+        )
+        .expect("writing to a String");
+    }
+    put("sweep.csv".into(), csv)?;
+
+    let mut md = String::from("# Sweep\n\n");
+    writeln!(
+        md,
+        "Swept: {}. Error: max |eps| over the turning directions optimized; transmission: the \
+         least of the four joints' angles (SPEC §7) of that run's design. `ok` runs only.\n",
+        names
+            .iter()
+            .map(|n| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+    .expect("writing to a String");
+    let header: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+    writeln!(
+        md,
+        "| {} | configuration | solver | ok/runs | best error (deg) | median error (deg) | \
+         transmission of best (deg) |",
+        header.join(" | ")
+    )
+    .expect("writing to a String");
+    writeln!(md, "|{}", "---|".repeat(names.len() + 6)).expect("writing to a String");
+    for row in &rows {
+        let best = row.best();
+        let point: Vec<String> = row.point.iter().map(f64::to_string).collect();
+        let (t1, t2, t3) = row.configuration;
+        let configuration = super::configuration_of(t1, t2, t3)
+            .map_or_else(|| format!("({t1}, {t2}, {t3})"), configuration_label);
+        writeln!(
+            md,
+            "| {} | {configuration} | {} | {}/{} | {} | {} | {} |",
+            point.join(" | "),
+            row.solver,
+            row.ok.len(),
+            row.runs,
+            best.map_or("–".into(), |b| sig(b.error_deg, 4)),
+            row.median_error().map_or("–".into(), |m| sig(m, 4)),
+            best.map_or("–".into(), |b| sig(b.transmission_deg, 3)),
+        )
+        .expect("writing to a String");
+    }
+
+    let figures_dir = results.dir.join("figures");
+    std::fs::create_dir_all(&figures_dir).map_err(|e| format!("{}: {e}", figures_dir.display()))?;
+    for (f, name) in names.iter().enumerate() {
+        let svg = field_figure(&rows, f, name)?;
+        put(format!("figures/sweep-{}.svg", name.replace('.', "-")), svg)?;
+    }
+    if names.iter().any(|n| n == "objective.min_transmission_deg") {
+        let ok: Vec<&SweptRun> = runs.iter().filter(|r| r.run.status == Status::Ok).collect();
+        let points: Vec<(f64, f64)> = ok
+            .iter()
+            .map(|r| (r.error_deg, r.transmission_deg))
+            .collect();
+        let front = non_dominated(&points);
+        let mut members: Vec<&SweptRun> = ok
+            .iter()
+            .zip(&front)
+            .filter(|(_, on)| **on)
+            .map(|(r, _)| *r)
+            .collect();
+        members.sort_by(|a, b| a.transmission_deg.total_cmp(&b.transmission_deg));
+        writeln!(
+            md,
+            "\n## Pareto front: max error against min transmission angle\n\n{} of {} `ok` final \
+             designs are non-dominated (no other design has no more error and no less \
+             transmission angle, one strictly). Figure: `figures/pareto.svg`.\n",
+            members.len(),
+            ok.len()
+        )
+        .expect("writing to a String");
+        writeln!(
+            md,
+            "| transmission (deg) | max error (deg) | floor (deg) | configuration | solver | \
+             replicate | a | b | c | d | e | beta |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+        )
+        .expect("writing to a String");
+        let floor_index = names
+            .iter()
+            .position(|n| n == "objective.min_transmission_deg")
+            .expect("checked above");
+        for r in &members {
+            let x = &r.run;
+            writeln!(
+                md,
+                "| {} | {} | {} | ({}, {}, {}) | {} | {} | {} | {} | {} | {} | {} | {} |",
+                sig(r.transmission_deg, 4),
+                sig(r.error_deg, 4),
+                r.point[floor_index],
+                x.t1,
+                x.t2,
+                x.t3,
+                x.solver,
+                x.replicate,
+                sig(x.a, 6),
+                sig(x.b, 6),
+                sig(x.c, 6),
+                sig(x.d, 6),
+                sig(x.e, 6),
+                sig(x.beta, 6),
+            )
+            .expect("writing to a String");
+        }
+        put("figures/pareto.svg".into(), pareto_figure(&points, &front)?)?;
+    }
+    put("sweep.md".into(), md)?;
+    Ok(written)
+}
+
+fn fail<E: std::fmt::Display>(error: E) -> String {
+    format!("figure: {error}")
+}
+
+/// Okabe–Ito colours, one per series.
+const PALETTE: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(0, 0, 0),
+];
+
+/// `(swept value, best error, median error)`.
+type SeriesPoint = (f64, f64, f64);
+
+/// Best (solid) and median (dashed points) error against swept field `f`, one series per
+/// configuration and solver (and value of the other field, if any).
+fn field_figure(rows: &[Row], f: usize, name: &str) -> Result<String, String> {
+    let mut series: Vec<(String, Vec<SeriesPoint>)> = Vec::new();
+    for row in rows {
+        let (t1, t2, t3) = row.configuration;
+        let others: Vec<String> = row
+            .point
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != f)
+            .map(|(_, v)| v.to_string())
+            .collect();
+        let label = format!("({t1},{t2},{t3}) {} {}", row.solver, others.join(" "));
+        let (Some(best), Some(median)) = (row.best(), row.median_error()) else {
+            continue;
+        };
+        let entry = (row.point[f], best.error_deg, median);
+        match series.iter_mut().find(|(l, _)| *l == label) {
+            Some((_, points)) => points.push(entry),
+            None => series.push((label, vec![entry])),
+        }
+    }
+    let xs = series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0));
+    let ys = series
+        .iter()
+        .flat_map(|(_, p)| p.iter().flat_map(|q| [q.1, q.2]));
+    let (x0, x1) = range(xs);
+    let (y0, y1) = range(ys);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (860, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(fail)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("best (line) and median (dots) max error against {name}"),
+                ("sans-serif", 18),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(fail)?;
+        chart
+            .configure_mesh()
+            .x_desc(name)
+            .y_desc("max structural error (deg)")
+            .draw()
+            .map_err(fail)?;
+        for (i, (label, points)) in series.iter().enumerate() {
+            let colour = PALETTE[i % PALETTE.len()];
+            chart
+                .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), colour))
+                .map_err(fail)?
+                .label(label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], colour));
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .map(|p| Circle::new((p.0, p.2), 3, colour.filled())),
+                )
+                .map_err(fail)?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(fail)?;
+        root.present().map_err(fail)?;
+    }
+    Ok(svg)
+}
+
+/// Every `ok` design as (transmission, error), the non-dominated ones marked and joined.
+fn pareto_figure(points: &[(f64, f64)], front: &[bool]) -> Result<String, String> {
+    let (x0, x1) = range(points.iter().map(|p| p.1));
+    let (y0, y1) = range(points.iter().map(|p| p.0));
+    let mut members: Vec<(f64, f64)> = points
+        .iter()
+        .zip(front)
+        .filter(|(_, on)| **on)
+        .map(|(p, _)| (p.1, p.0))
+        .collect();
+    members.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (860, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(fail)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                "max structural error against min transmission angle (front marked)",
+                ("sans-serif", 18),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(fail)?;
+        chart
+            .configure_mesh()
+            .x_desc("min transmission angle over the turns optimized (deg)")
+            .y_desc("max structural error (deg)")
+            .draw()
+            .map_err(fail)?;
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|p| Circle::new((p.1, p.0), 2, PALETTE[5].filled())),
+            )
+            .map_err(fail)?;
+        chart
+            .draw_series(LineSeries::new(members.iter().copied(), PALETTE[1]))
+            .map_err(fail)?;
+        chart
+            .draw_series(
+                members
+                    .iter()
+                    .map(|&p| Circle::new(p, 4, PALETTE[1].filled())),
+            )
+            .map_err(fail)?;
+        root.present().map_err(fail)?;
+    }
+    Ok(svg)
+}
+
+/// A linear range holding the values, padded by 5 %, widened when degenerate.
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return (0.0, 1.0);
+    }
+    let pad = if hi - lo < 1e-12 {
+        lo.abs().max(1.0) * 0.1
+    } else {
+        0.05 * (hi - lo)
+    };
+    (lo - pad, hi + pad)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn the_front_is_exactly_the_non_dominated_points() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..50 {
+            // Coarse values, so ties and duplicates occur.
+            let points: Vec<(f64, f64)> = (0..40)
+                .map(|_| {
+                    (
+                        f64::from(rng.random_range(0..8u8)),
+                        f64::from(rng.random_range(0..8u8)),
+                    )
+                })
+                .collect();
+            let front = non_dominated(&points);
+            assert!(front.iter().any(|&on| on));
+            for (i, &(e, m)) in points.iter().enumerate() {
+                let beaten = points
+                    .iter()
+                    .any(|&(e2, m2)| (e2 < e && m2 >= m) || (e2 <= e && m2 > m));
+                assert_eq!(front[i], !beaten, "{:?}", points[i]);
+            }
+            // Along the front sorted by transmission, the error never decreases.
+            let mut members: Vec<(f64, f64)> = points
+                .iter()
+                .zip(&front)
+                .filter(|(_, on)| **on)
+                .map(|(p, _)| *p)
+                .collect();
+            members.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.total_cmp(&b.0)));
+            assert!(members.windows(2).all(|w| w[0].0 <= w[1].0), "{members:?}");
+        }
+        // A hand-made case: (1, 10) and (2, 20) are on it; (2, 10) and (3, 15) are not.
+        let points = [(1.0, 10.0), (2.0, 20.0), (2.0, 10.0), (3.0, 15.0)];
+        assert_eq!(non_dominated(&points), [true, true, false, false]);
+    }
+}
