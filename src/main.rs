@@ -64,6 +64,15 @@ enum Command {
     Report {
         /// A results folder.
         dir: PathBuf,
+        /// Figs. 5–7: the configuration t1,t2,t3 (default -1,-1,-1).
+        #[arg(long, allow_hyphen_values = true)]
+        config: Option<String>,
+        /// Figs. 5–7: the solver (default: the best median there).
+        #[arg(long)]
+        solver: Option<String>,
+        /// Figs. 5–7: the replicate (default: the solver's median run).
+        #[arg(long)]
+        replicate: Option<u64>,
     },
     /// Compare two solvers of a results folder, configuration by configuration.
     Compare {
@@ -128,7 +137,12 @@ fn main() -> ExitCode {
             stop_after,
         ),
         Some(Command::Merge { out, force, shards }) => merge(&out, &shards, force),
-        Some(Command::Report { dir }) => report(&dir),
+        Some(Command::Report {
+            dir,
+            config,
+            solver,
+            replicate,
+        }) => report(&dir, config.as_deref(), solver, replicate),
         Some(Command::Compare { dir, solvers }) => compare(&dir, &solvers),
         // The main job: the paper's experiment, continued where an earlier invocation stopped.
         None => run(
@@ -238,8 +252,22 @@ fn print_summary(manifest: &manifest::Manifest, summary: &runner::Summary) {
     }
 }
 
-fn report(dir: &Path) -> Result<(), Failure> {
-    let files = steerbench::report::report(dir).map_err(Failure::input)?;
+fn report(
+    dir: &Path,
+    config: Option<&str>,
+    solver: Option<String>,
+    replicate: Option<u64>,
+) -> Result<(), Failure> {
+    let configuration = config
+        .map(|c| c.parse::<Configuration>())
+        .transpose()
+        .map_err(|e| Failure::input(format!("--config: {e}")))?;
+    let choice = steerbench::report::figures::Choice {
+        configuration,
+        solver,
+        replicate,
+    };
+    let files = steerbench::report::report_with(dir, &choice).map_err(Failure::input)?;
     println!("wrote {} files under {}", files.len(), dir.display());
     for file in files {
         println!("  {}", file.display());

@@ -227,6 +227,38 @@ fn symmetric_linkage_points_straight_ahead_and_turns_both_ways_alike() {
     }
 }
 
+/// Regression (issue 13): a design whose right wheel already stands turned right straight ahead
+/// (`delta_o(0) = -0.088 deg`, a `ga+sqp+minimax` optimum of the paper's problem) cannot put the
+/// right wheel at inner angle 0; the first right-turn point is then the straight-ahead pose, and its
+/// error must be that pose's against Ackermann at its own inner angle (eq. 31), not 0.
+#[test]
+fn right_turn_error_compares_each_pose_with_its_own_ackermann_angle() {
+    let vehicle = Vehicle::default();
+    let configuration: Configuration = "-1,-1,-1".parse().unwrap();
+    let x = [
+        8.000000000684414,
+        46.29093123170437,
+        11.94582321626233,
+        12.56793202022315,
+        12.999999999426118,
+        296.44321090765783,
+    ];
+    let objective = Objective::new(vehicle, &ObjectiveSettings::default(), configuration);
+    let linkage = Linkage::new(&vehicle, &x, configuration);
+    let straight = linkage.outer_deg(&linkage.pose(0.0, 1.0));
+    assert!((straight + 0.0885).abs() < 1e-3, "{straight}");
+    let sweep = metrics::sweep(&objective, &x, 401);
+    for p in &sweep.right {
+        // The reference form of eq. 30 at the pose's own inner (right) wheel angle.
+        let expected = reference::ackermann_outer_deg(&vehicle, p.inner_deg) - p.outer_deg;
+        assert!((p.error_deg - expected).abs() < 1e-9, "{p:?}");
+    }
+    // acot(76/140 + cot 0.0885 deg) = 0.0884 deg, by hand.
+    let first = sweep.right[0];
+    assert!((first.inner_deg + straight).abs() < 1e-12, "{first:?}");
+    assert!((first.error_deg - 0.0884).abs() < 1e-3, "{first:?}");
+}
+
 #[test]
 fn ackermann_angle_satisfies_the_cotangent_identity() {
     for vehicle in [

@@ -163,7 +163,10 @@ pub fn sweep(objective: &Objective, x: &Design, points: usize) -> Sweep {
             let inner_deg = reach * j as f64 / (points - 1) as f64;
             let left_deg = march.left_for_inner(&linkage, inner_deg, &mut from);
             let (pose, right_deg) = pose_at(&linkage, left_deg);
-            let ackermann_outer_deg = ackermann_deg(objective, inner_deg);
+            // Ackermann at the inner angle the right wheel actually has: where the target is not
+            // reached (straight ahead the right wheel already stands past it) the pose is the
+            // nearest one, and eq. 31 must compare it with its own Ackermann angle.
+            let ackermann_outer_deg = ackermann_deg(objective, -right_deg);
             finish_point(
                 &linkage,
                 &pose,

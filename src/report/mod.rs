@@ -320,9 +320,17 @@ pub fn attempt(run: &RunRecord, trace: &[TraceRecord], target: f64) -> stats::At
 }
 
 /// Writes the report of a results folder: `summary.md`, `summary.tex` and the SVG figures under
-/// `figures/`. Returns the files written, in a fixed order.
+/// `figures/`, Figs. 5–7 for the default [`figures::Choice`]. Returns the files written, in a fixed
+/// order.
 pub fn report(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    report_with(dir, &figures::Choice::default())
+}
+
+/// [`report`] with Figs. 5–7 for the run `choice` names. A choice that names nothing in the folder
+/// is an error, and then nothing is written.
+pub fn report_with(dir: &Path, choice: &figures::Choice) -> Result<Vec<PathBuf>, String> {
     let results = Results::load(dir)?;
+    let figures = figures::all(&results, choice)?;
     let mut written = Vec::new();
     let write = |path: PathBuf, text: &str, written: &mut Vec<PathBuf>| -> Result<(), String> {
         fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -334,7 +342,7 @@ pub fn report(dir: &Path) -> Result<Vec<PathBuf>, String> {
     write(dir.join("summary.tex"), &summary.latex(), &mut written)?;
     let figures_dir = dir.join("figures");
     fs::create_dir_all(&figures_dir).map_err(|e| format!("{}: {e}", figures_dir.display()))?;
-    for (name, svg) in figures::all(&results)? {
+    for (name, svg) in figures {
         write(figures_dir.join(name), &svg, &mut written)?;
     }
     Ok(written)

@@ -1,0 +1,213 @@
+//! The paper's Fig. 5: the chosen linkage drawn at three left-wheel angles (0, half and full
+//! `delta_i,max`), with the wheels' headings, on equal axes. Joints follow SPEC §1–2: the steering
+//! arms `A1C1` and `A2C2`, the tie rods `C1D1` and `D2C2`, the bellcrank `B D1 D2`.
+
+use plotters::prelude::*;
+
+use super::style::{self, Corner, Look};
+use super::{Chosen, Results, design_label, linear_range};
+use crate::model::Linkage;
+
+/// Printed height of Fig. 5.
+const HEIGHT: u32 = 640;
+
+/// Printed height of the legend strip under the drawing.
+const LEGEND_STRIP: f64 = 96.0;
+
+/// One pose of the linkage.
+struct Drawn {
+    label: String,
+    look: Look,
+    c1: (f64, f64),
+    d1: (f64, f64),
+    d2: (f64, f64),
+    c2: (f64, f64),
+    left_wheel: [(f64, f64); 2],
+    right_wheel: [(f64, f64); 2],
+}
+
+/// Fig. 5 of the chosen run.
+pub fn figure(results: &Results, chosen: &Chosen<'_>) -> Result<String, String> {
+    let vehicle = results.manifest.vehicle;
+    let x = super::design_of(chosen.run);
+    let linkage = Linkage::new(&vehicle, &x, chosen.configuration);
+    let a1 = (0.0, 0.0);
+    let a2 = (vehicle.right_kingpin().x, vehicle.right_kingpin().y);
+    let b = (linkage.pivot.x, linkage.pivot.y);
+    let wheel = 0.3 * vehicle.track;
+    let max_inner = vehicle.max_inner_deg;
+    let wheel_at = |centre: (f64, f64), angle_deg: f64| {
+        let (s, c) = angle_deg.to_radians().sin_cos();
+        let h = 0.5 * wheel;
+        [
+            (centre.0 + h * s, centre.1 - h * c),
+            (centre.0 - h * s, centre.1 + h * c),
+        ]
+    };
+    let sig = |v: f64| super::super::tables::sig(v, 3);
+    let poses: Vec<Drawn> = [0.0, 0.5 * max_inner, max_inner]
+        .iter()
+        .enumerate()
+        .map(|(k, &inner)| {
+            let (s, c) = f64::to_radians(inner).sin_cos();
+            let pose = linkage.pose(s, c);
+            let outer = linkage.outer_deg(&pose);
+            let p = |v: nalgebra::Vector2<f64>| (v.x, v.y);
+            Drawn {
+                label: format!("δi = {}°, δo = {}°", sig(inner), sig(outer)),
+                look: style::look(k),
+                c1: p(pose.c1),
+                d1: p(pose.d1),
+                d2: p(pose.d2),
+                c2: p(pose.c2),
+                left_wheel: wheel_at(a1, inner),
+                right_wheel: wheel_at(a2, outer),
+            }
+        })
+        .collect();
+    let mut xs = vec![a1.0, a2.0, b.0];
+    let mut ys = vec![a1.1, a2.1, b.1];
+    for d in &poses {
+        for p in [d.c1, d.d1, d.d2, d.c2]
+            .iter()
+            .chain(&d.left_wheel)
+            .chain(&d.right_wheel)
+        {
+            if p.0.is_finite() && p.1.is_finite() {
+                xs.push(p.0);
+                ys.push(p.1);
+            }
+        }
+    }
+    let bounds = |v: &[f64]| {
+        v.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            })
+    };
+    let (x_lo, x_hi) = linear_range(bounds(&xs).0, bounds(&xs).1);
+    let (y_lo, y_hi) = linear_range(bounds(&ys).0, bounds(&ys).1);
+    let title = "Fig. 5: the linkage at three steering angles";
+    let subtitle = design_label(chosen);
+    // Equal aspect ratio: measure the plotting area once, then widen the shorter data range.
+    let (pw, ph) = {
+        let mut scratch = String::new();
+        let root = style::page(&mut scratch, HEIGHT, title, &subtitle)?;
+        let (drawing, _) = split(&root);
+        let chart = chart(&drawing, (x_lo, x_hi), (y_lo, y_hi))?;
+        chart.plotting_area().dim_in_pixel()
+    };
+    let scale = ((x_hi - x_lo) / pw as f64).max((y_hi - y_lo) / ph as f64);
+    let (xc, yc) = (0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi));
+    let xr = (xc - 0.5 * scale * pw as f64, xc + 0.5 * scale * pw as f64);
+    let yr = (yc - 0.5 * scale * ph as f64, yc + 0.5 * scale * ph as f64);
+    let mut svg = String::new();
+    {
+        let root = style::page(&mut svg, HEIGHT, title, &subtitle)?;
+        let (drawing, strip) = split(&root);
+        let mut chart = chart(&drawing, xr, yr)?;
+        style::mesh(
+            &mut chart,
+            "x (cm), left kingpin A1 at the origin",
+            "y (cm), forward",
+            &style::tick,
+            &style::tick,
+        )?;
+        let grey = RGBColor(120, 120, 120);
+        chart
+            .draw_series(LineSeries::new([a1, a2], grey.stroke_width(style::upx(1.2))))
+            .map_err(style::fail)?;
+        let mut entries = Vec::new();
+        for d in &poses {
+            let c = d.look.colour;
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    vec![b, d.d1, d.d2],
+                    c.mix(0.12).filled(),
+                )))
+                .map_err(style::fail)?;
+            for w in [d.left_wheel, d.right_wheel] {
+                chart
+                    .draw_series(LineSeries::new(
+                        w,
+                        c.mix(0.6).stroke_width(style::upx(6.0)),
+                    ))
+                    .map_err(style::fail)?;
+            }
+            let bars = [a1, d.c1, d.d1, b, d.d2, d.c2, a2, d.d2, d.d1];
+            let stroke = c.stroke_width(style::upx(style::LINE));
+            match d.look.dash {
+                None => chart
+                    .draw_series(LineSeries::new(bars, stroke))
+                    .map(|_| ())
+                    .map_err(style::fail)?,
+                Some((dash, gap)) => chart
+                    .draw_series(DashedLineSeries::new(
+                        bars,
+                        style::upx(dash),
+                        style::upx(gap),
+                        stroke,
+                    ))
+                    .map(|_| ())
+                    .map_err(style::fail)?,
+            }
+            style::markers(&mut chart, &[d.c1, d.d1, d.d2, d.c2], &d.look)?;
+            entries.push((d.label.clone(), d.look));
+        }
+        chart
+            .draw_series([a1, a2, b].into_iter().map(|p| {
+                EmptyElement::at(p)
+                    + Rectangle::new(
+                        [(-style::px(5.0), -style::px(5.0)), (style::px(5.0), style::px(5.0))],
+                        BLACK.filled(),
+                    )
+            }))
+            .map_err(style::fail)?;
+        chart
+            .draw_series(
+                [("A1", a1), ("A2", a2), ("B", b)]
+                    .into_iter()
+                    .map(|(name, p)| {
+                        EmptyElement::at(p)
+                            + Text::new(
+                                name,
+                                (style::px(8.0), style::px(6.0)),
+                                style::font(style::TICK).into_font(),
+                            )
+                    }),
+            )
+            .map_err(style::fail)?;
+        style::legend_in(&strip, &entries, Corner::UpperLeft)?;
+        root.present().map_err(style::fail)?;
+    }
+    Ok(style::finish(svg, HEIGHT))
+}
+
+/// The drawing and the legend strip under it.
+fn split<'b>(root: &style::Area<'b>) -> (style::Area<'b>, style::Area<'b>) {
+    let (_, h) = root.dim_in_pixel();
+    root.split_vertically(h as i32 - style::px(LEGEND_STRIP))
+}
+
+/// The chart of [`figure`] (the same layout both passes).
+fn chart<'a, 'b>(
+    area: &'a style::Area<'b>,
+    xr: (f64, f64),
+    yr: (f64, f64),
+) -> Result<
+    style::Chart<
+        'a,
+        'b,
+        plotters::coord::types::RangedCoordf64,
+        plotters::coord::types::RangedCoordf64,
+    >,
+    String,
+> {
+    ChartBuilder::on(area)
+        .margin_right(style::px(16.0))
+        .margin_top(style::px(8.0))
+        .x_label_area_size(style::px(58.0))
+        .y_label_area_size(style::px(72.0))
+        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+        .map_err(style::fail)
+}

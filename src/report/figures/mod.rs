@@ -1,0 +1,235 @@
+//! SVG figures (plotters' SVG backend, which writes text as `<text>` and needs no font files):
+//! convergence and runtime ECDF per configuration, and the paper's Figs. 5–7 for one chosen run.
+//!
+//! Every figure is built in memory and returned as a string, so the caller writes it and the
+//! bytes depend only on the results folder and the [`Choice`]. The look (fonts, sub-pixel
+//! coordinates, line looks, legends) is [`style`]'s; each other module draws one kind of figure.
+
+mod angles;
+mod coco;
+mod convergence;
+mod linkage;
+pub mod style;
+
+use super::{Results, design_of, run_order, score};
+use crate::experiment::records::RunRecord;
+use crate::model::{Configuration, metrics};
+
+/// Which run Figs. 5–7 show (`steerbench report --config --solver --replicate`). Each field left
+/// out takes its default: the paper's configuration `(-1, -1, -1)`, the solver with the best
+/// median score there (the best pipeline), and that solver's median run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Choice {
+    /// The assembly configuration.
+    pub configuration: Option<Configuration>,
+    /// The solver label.
+    pub solver: Option<String>,
+    /// The replicate number.
+    pub replicate: Option<u64>,
+}
+
+/// The run Figs. 5–7 show and why it was chosen (for the subtitle).
+#[derive(Debug, Clone)]
+pub struct Chosen<'r> {
+    /// Its configuration.
+    pub configuration: Configuration,
+    /// The run.
+    pub run: &'r RunRecord,
+    /// How it was chosen, e.g. "median of 30 runs".
+    pub why: String,
+}
+
+/// The paper's configuration, the default of Figs. 5–7.
+pub const PAPER_CONFIGURATION: [i64; 3] = [-1, -1, -1];
+
+impl Choice {
+    /// The run this choice names in `results`, or an error naming the field that names nothing
+    /// there (`Ok(None)` when the folder has no runs at all).
+    pub fn resolve<'r>(&self, results: &'r Results) -> Result<Option<Chosen<'r>>, String> {
+        if results.runs.is_empty() {
+            return Ok(None);
+        }
+        let present = results.configurations();
+        let labels = || {
+            present
+                .iter()
+                .map(|c| super::tables::configuration_label(*c))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let paper = Configuration::new(PAPER_CONFIGURATION).expect("signs");
+        let configuration = match self.configuration {
+            Some(c) if present.contains(&c) => c,
+            Some(c) => {
+                return Err(format!(
+                    "--config: no runs with configuration {} in {}; it has {}",
+                    super::tables::configuration_label(c),
+                    results.dir.display(),
+                    labels()
+                ));
+            }
+            // Without runs of the paper's configuration, the configuration of the best run.
+            None if present.contains(&paper) => paper,
+            None => results.best_overall().map(|(c, _)| c).unwrap_or(present[0]),
+        };
+        let here: Vec<&RunRecord> = results
+            .runs
+            .iter()
+            .filter(|r| super::configuration_of(r.t1, r.t2, r.t3) == Some(configuration))
+            .collect();
+        let solvers: Vec<String> = results
+            .solvers()
+            .into_iter()
+            .filter(|s| here.iter().any(|r| &r.solver == s))
+            .collect();
+        let runs_of = |solver: &str| -> Vec<&RunRecord> {
+            let mut runs: Vec<&RunRecord> =
+                here.iter().copied().filter(|r| r.solver == solver).collect();
+            runs.sort_by(|a, b| run_order(a, b));
+            runs
+        };
+        let solver = match &self.solver {
+            Some(s) if solvers.contains(s) => s.clone(),
+            Some(s) => {
+                return Err(format!(
+                    "--solver: no runs of `{s}` with configuration {} in {}; it has {}",
+                    super::tables::configuration_label(configuration),
+                    results.dir.display(),
+                    solvers.join(", ")
+                ));
+            }
+            // The best pipeline: the lowest median score, ties to the manifest's order.
+            None => solvers
+                .iter()
+                .map(|s| (median_score(&runs_of(s)), s))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, s)| s.clone())
+                .expect("a configuration with runs has a solver"),
+        };
+        let runs = runs_of(&solver);
+        let (run, why) = match self.replicate {
+            Some(k) => {
+                let run = runs.iter().find(|r| r.replicate == k).ok_or_else(|| {
+                    let mut have: Vec<u64> = runs.iter().map(|r| r.replicate).collect();
+                    have.sort_unstable();
+                    format!(
+                        "--replicate: no replicate {k} of `{solver}` with configuration {} in {}; \
+                         replicates are {}..={}",
+                        super::tables::configuration_label(configuration),
+                        results.dir.display(),
+                        have.first().copied().unwrap_or(0),
+                        have.last().copied().unwrap_or(0)
+                    )
+                })?;
+                (*run, format!("replicate {k} as asked"))
+            }
+            None => (
+                runs[(runs.len() - 1) / 2],
+                format!("median of {} runs", runs.len()),
+            ),
+        };
+        Ok(Some(Chosen {
+            configuration,
+            run,
+            why,
+        }))
+    }
+}
+
+/// The median [`score`] of sorted runs (the lower median for an even count).
+fn median_score(sorted: &[&RunRecord]) -> f64 {
+    sorted
+        .get(sorted.len().saturating_sub(1) / 2)
+        .map_or(f64::INFINITY, |r| score(r))
+}
+
+/// Every figure of the report as `(file name, SVG text)`, in a fixed order: convergence and ECDF
+/// per configuration, then `error.svg`, `delta.svg` and `linkage.svg` for the chosen run.
+pub fn all(results: &Results, choice: &Choice) -> Result<Vec<(String, String)>, String> {
+    let chosen = choice.resolve(results)?;
+    let mut out = Vec::new();
+    let solvers = results.solvers();
+    let index = |name: &str| solvers.iter().position(|s| s == name).unwrap_or(0);
+    for c in results.grouped() {
+        let slug = super::configuration_slug(c.configuration);
+        out.push((
+            format!("convergence-{slug}.svg"),
+            convergence::figure(c.configuration, &c.groups, &index)?,
+        ));
+        out.push((
+            format!("ecdf-{slug}.svg"),
+            coco::ecdf(results, c.configuration, &c.groups, &index)?,
+        ));
+    }
+    if let Some(chosen) = chosen {
+        // Figs. 6 and 7 read the same sweep of the same design: sweep it once.
+        let sweep = metrics::sweep(
+            &results.objective(chosen.configuration),
+            &design_of(chosen.run),
+            results.manifest.objective.sweep_points,
+        );
+        let max_inner = results.manifest.vehicle.max_inner_deg;
+        out.push((
+            "error.svg".into(),
+            angles::error_figure(&chosen, max_inner, &sweep)?,
+        ));
+        out.push((
+            "delta.svg".into(),
+            angles::delta_figure(&chosen, max_inner, &sweep)?,
+        ));
+        out.push(("linkage.svg".into(), linkage::figure(results, &chosen)?));
+    }
+    Ok(out)
+}
+
+/// The subtitle naming the chosen run.
+fn design_label(chosen: &Chosen<'_>) -> String {
+    format!(
+        "{}, replicate {} ({}), t = {}",
+        chosen.run.solver,
+        chosen.run.replicate,
+        chosen.why,
+        super::tables::configuration_label(chosen.configuration)
+    )
+}
+
+/// A linear range that holds `lo..hi`, padded by 8 %, widened when degenerate.
+fn linear_range(lo: f64, hi: f64) -> (f64, f64) {
+    let (lo, hi) = if lo.is_finite() && hi.is_finite() && lo <= hi {
+        (lo, hi)
+    } else {
+        (0.0, 1.0)
+    };
+    let span = hi - lo;
+    if span < 1e-12 {
+        let pad = lo.abs().max(1.0) * 0.1;
+        return (lo - pad, hi + pad);
+    }
+    (lo - 0.08 * span, hi + 0.08 * span)
+}
+
+/// `n` log-spaced points from `lo` to `hi` inclusive (just `lo` when `hi <= lo`).
+fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if hi <= lo || n < 2 {
+        return vec![lo];
+    }
+    let (a, b) = (lo.ln(), hi.ln());
+    (0..n)
+        .map(|k| (a + (b - a) * k as f64 / (n - 1) as f64).exp())
+        .collect()
+}
+
+/// A log range that holds `lo..hi` (positive), widened when empty or degenerate.
+fn log_range(lo: f64, hi: f64, floor: f64) -> (f64, f64) {
+    let lo = if lo.is_finite() && lo > 0.0 {
+        lo.max(floor)
+    } else {
+        floor
+    };
+    let hi = if hi.is_finite() && hi > lo { hi } else { lo };
+    if hi / lo < 1.5 {
+        (lo / 2.0, hi * 2.0)
+    } else {
+        (lo, hi)
+    }
+}

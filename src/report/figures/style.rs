@@ -1,0 +1,556 @@
+//! The look shared by every figure: canvas, fonts, line looks, legend and notes.
+//!
+//! plotters' backends take whole-pixel coordinates (`BackendCoord = (i32, i32)`), which turns
+//! smooth curves into staircases. Every figure is therefore drawn on a canvas [`SCALE`] times the
+//! size of the printed figure and [`finish`] declares the printed size on the `<svg>` element while
+//! the `viewBox` keeps the drawing units, so coordinates resolve to 1/[`SCALE`] px. All sizes in
+//! this module and its callers are given in printed pixels and converted by [`px`] and [`font`].
+//!
+//! Lines are told apart by colour (Okabe–Ito, colour-blind safe), dash pattern and marker shape,
+//! so a greyscale print keeps them apart. The legend is drawn here rather than by plotters, whose
+//! SVG text-width estimate (0.7 em per byte) is both too narrow for wide glyphs and counts a
+//! Greek letter twice; the box is sized for [`TEXT_WIDTH_EM`] em per character.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+/// Drawing units per printed pixel.
+pub const SCALE: f64 = 8.0;
+
+/// Printed width of every figure (px): a single journal column at about 250 pt.
+pub const WIDTH: u32 = 860;
+
+/// Font family (SVG text, no font files needed).
+pub const FONT: &str = "sans-serif";
+
+/// Font sizes in printed pixels: no text smaller than [`TICK`] (about 8 pt at column width).
+pub const TITLE: f64 = 21.0;
+/// Subtitles, panel titles and axis descriptions.
+pub const LABEL: f64 = 18.0;
+/// Tick labels, legend entries and notes.
+pub const TICK: f64 = 16.0;
+
+/// Width of a character in em, an upper estimate for sans-serif text (digits are 0.55 em).
+pub const TEXT_WIDTH_EM: f64 = 0.6;
+
+/// plotters' SVG backend writes `font-size = size / 1.24` (plotters-svg 0.3, `draw_text`).
+const PLOTTERS_FONT_FACTOR: f64 = 1.24;
+
+/// The drawing area of one figure.
+pub type Area<'b> = DrawingArea<SVGBackend<'b>, Shift>;
+
+/// A chart with `f64` axes of any scale.
+pub type Chart<'a, 'b, X, Y> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, Y>>;
+
+/// A printed length in drawing units.
+pub fn px(v: f64) -> i32 {
+    (v * SCALE).round() as i32
+}
+
+/// A printed length in drawing units, unsigned (sizes and stroke widths).
+pub fn upx(v: f64) -> u32 {
+    px(v).max(0) as u32
+}
+
+/// A font of `size` printed pixels.
+pub fn font(size: f64) -> (&'static str, f64) {
+    (FONT, size * SCALE * PLOTTERS_FONT_FACTOR)
+}
+
+/// The estimated printed width of `text` at `size` px.
+pub fn text_width(text: &str, size: f64) -> f64 {
+    TEXT_WIDTH_EM * size * text.chars().count() as f64
+}
+
+/// Maps plotters' errors to the report's.
+pub fn fail<E: std::fmt::Display>(error: E) -> String {
+    format!("figure: {error}")
+}
+
+/// A figure being drawn into `svg` at `height` printed pixels: white, with a title and a
+/// subtitle line; returns the area below them.
+pub fn page<'b>(
+    svg: &'b mut String,
+    height: u32,
+    title: &str,
+    subtitle: &str,
+) -> Result<Area<'b>, String> {
+    let size = (upx(WIDTH as f64), upx(height as f64));
+    let root = SVGBackend::with_string(svg, size).into_drawing_area();
+    root.fill(&WHITE).map_err(fail)?;
+    let root = root.margin(px(8.0), px(4.0), px(8.0), px(12.0));
+    let root = root.titled(title, font(TITLE)).map_err(fail)?;
+    if subtitle.is_empty() {
+        return Ok(root);
+    }
+    root.titled(subtitle, font(TICK)).map_err(fail)
+}
+
+/// Declares the printed size on the `<svg>` element (the `viewBox` keeps the drawing units).
+pub fn finish(svg: String, height: u32) -> String {
+    let drawn = format!(
+        "width=\"{}\" height=\"{}\"",
+        upx(WIDTH as f64),
+        upx(height as f64)
+    );
+    let printed = format!("width=\"{WIDTH}\" height=\"{height}\"");
+    svg.replacen(&drawn, &printed, 1)
+}
+
+/// Axis styling common to every chart: tick labels at [`TICK`], descriptions at [`LABEL`], a
+/// light grid, visible axes and tick marks.
+pub fn mesh<X, Y>(
+    chart: &mut Chart<'_, '_, X, Y>,
+    x_desc: &str,
+    y_desc: &str,
+    x_format: &dyn Fn(&f64) -> String,
+    y_format: &dyn Fn(&f64) -> String,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(x_format)
+        .y_label_formatter(y_format)
+        .label_style(font(TICK))
+        .axis_desc_style(font(LABEL))
+        .axis_style(BLACK.stroke_width(upx(1.2)))
+        .bold_line_style(BLACK.mix(0.12).stroke_width(upx(1.0)))
+        .light_line_style(BLACK.mix(0.05).stroke_width(upx(0.8)))
+        .set_all_tick_mark_size(px(5.0))
+        .x_labels(8)
+        .y_labels(7)
+        .draw()
+        .map_err(fail)
+}
+
+/// A number for a tick label: plain when between 0.01 and 1e5, else `1e-3` form.
+pub fn tick(v: &f64) -> String {
+    let v = *v;
+    let a = v.abs();
+    // Below 1e-9 is rounding noise of a linear axis through zero (log axes here start higher).
+    if a < 1e-9 {
+        "0".into()
+    } else if (1e-2..1e5).contains(&a) {
+        let s = format!("{v:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    } else {
+        let s = format!("{v:.0e}");
+        s.replace("e0", "")
+    }
+}
+
+/// Marker shapes, one per line look.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Marker {
+    /// Filled circle.
+    Circle,
+    /// Filled upward triangle.
+    Triangle,
+    /// Filled square.
+    Square,
+    /// Diagonal cross.
+    Cross,
+    /// Open circle.
+    Ring,
+    /// Open square.
+    Box,
+    /// Filled diamond.
+    Diamond,
+}
+
+/// How one line is drawn: colour, dash pattern (dash and gap in printed px; `None` is solid) and
+/// marker.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Look {
+    /// Line and marker colour.
+    pub colour: RGBColor,
+    /// Dash and gap lengths (printed px), or solid.
+    pub dash: Option<(f64, f64)>,
+    /// Marker shape.
+    pub marker: Marker,
+}
+
+/// Okabe–Ito colours without its yellow (too light on white), in the order used for solvers.
+const PALETTE: [RGBColor; 7] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(0, 0, 0),
+    RGBColor(86, 180, 233),
+];
+
+const DASHES: [Option<(f64, f64)>; 7] = [
+    None,
+    Some((10.0, 5.0)),
+    Some((3.0, 4.0)),
+    Some((18.0, 6.0)),
+    Some((6.0, 3.0)),
+    Some((14.0, 4.0)),
+    Some((2.0, 6.0)),
+];
+
+const MARKERS: [Marker; 7] = [
+    Marker::Circle,
+    Marker::Triangle,
+    Marker::Square,
+    Marker::Cross,
+    Marker::Ring,
+    Marker::Diamond,
+    Marker::Box,
+];
+
+/// The look of the `i`-th line of a figure (solvers by manifest order).
+pub fn look(i: usize) -> Look {
+    let n = PALETTE.len();
+    Look {
+        colour: PALETTE[i % n],
+        dash: DASHES[i % n],
+        marker: MARKERS[i % n],
+    }
+}
+
+/// A solid black look for reference curves (Ackermann).
+pub fn reference_look() -> Look {
+    Look {
+        colour: BLACK,
+        dash: Some((5.0, 4.0)),
+        marker: Marker::Box,
+    }
+}
+
+/// Line width of data curves (printed px).
+pub const LINE: f64 = 2.2;
+
+/// Markers drawn along a curve.
+pub const MARKERS_PER_CURVE: usize = 7;
+
+/// Draws a curve in `look`: the line, then [`MARKERS_PER_CURVE`] markers evenly spaced along the
+/// points, shifted by `phase` in [0, 1) of a spacing so that coinciding curves show each marker.
+pub fn curve<X, Y>(
+    chart: &mut Chart<'_, '_, X, Y>,
+    points: &[(f64, f64)],
+    look: &Look,
+    phase: f64,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let style = look.colour.stroke_width(upx(LINE));
+    match look.dash {
+        None => chart
+            .draw_series(LineSeries::new(points.iter().copied(), style))
+            .map(|_| ())
+            .map_err(fail)?,
+        Some((dash, gap)) => chart
+            .draw_series(DashedLineSeries::new(
+                points.iter().copied(),
+                upx(dash),
+                upx(gap),
+                style,
+            ))
+            .map(|_| ())
+            .map_err(fail)?,
+    }
+    let n = points.len();
+    if n == 0 {
+        return Ok(());
+    }
+    let count = MARKERS_PER_CURVE.min(n);
+    let at: Vec<(f64, f64)> = (0..count)
+        .map(|k| {
+            let i = ((k as f64 + phase.clamp(0.0, 0.999)) * n as f64 / count as f64) as usize;
+            points[i.min(n - 1)]
+        })
+        .collect();
+    markers(chart, &at, look)
+}
+
+/// Draws `look`'s marker at each point.
+pub fn markers<X, Y>(
+    chart: &mut Chart<'_, '_, X, Y>,
+    at: &[(f64, f64)],
+    look: &Look,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let area = chart.plotting_area();
+    let (x_range, y_range) = (area.get_x_range(), area.get_y_range());
+    let inside = |p: &&(f64, f64)| {
+        p.0 >= x_range.start && p.0 <= x_range.end && p.1 >= y_range.start && p.1 <= y_range.end
+    };
+    let pixels: Vec<(i32, i32)> = at
+        .iter()
+        .filter(inside)
+        .map(|p| area.map_coordinate(p))
+        .collect();
+    let base = area.strip_coord_spec();
+    let (x0, y0) = area.get_base_pixel();
+    for (x, y) in pixels {
+        marker_at(&base, (x - x0, y - y0), look)?;
+    }
+    Ok(())
+}
+
+/// Draws `look`'s marker centred at the drawing-unit point `p` of `area`.
+pub fn marker_at(area: &Area<'_>, p: (i32, i32), look: &Look) -> Result<(), String> {
+    let c = look.colour;
+    let r = px(4.5);
+    let stroke = c.stroke_width(upx(1.8));
+    let fill = c.filled();
+    let white = WHITE.filled();
+    let (x, y) = p;
+    match look.marker {
+        Marker::Circle => area.draw(&Circle::new(p, r, fill)),
+        Marker::Ring => area
+            .draw(&Circle::new(p, r, white))
+            .and_then(|()| area.draw(&Circle::new(p, r, stroke))),
+        Marker::Triangle => area.draw(&Polygon::new(
+            vec![
+                (x, y - r * 6 / 5),
+                (x + r * 11 / 10, y + r * 7 / 10),
+                (x - r * 11 / 10, y + r * 7 / 10),
+            ],
+            fill,
+        )),
+        Marker::Square => area.draw(&Rectangle::new(
+            [(x - r * 4 / 5, y - r * 4 / 5), (x + r * 4 / 5, y + r * 4 / 5)],
+            fill,
+        )),
+        Marker::Box => area
+            .draw(&Rectangle::new(
+                [(x - r * 4 / 5, y - r * 4 / 5), (x + r * 4 / 5, y + r * 4 / 5)],
+                white,
+            ))
+            .and_then(|()| {
+                area.draw(&Rectangle::new(
+                    [(x - r * 4 / 5, y - r * 4 / 5), (x + r * 4 / 5, y + r * 4 / 5)],
+                    stroke,
+                ))
+            }),
+        Marker::Diamond => area.draw(&Polygon::new(
+            vec![(x, y - r), (x + r, y), (x, y + r), (x - r, y)],
+            fill,
+        )),
+        Marker::Cross => area
+            .draw(&PathElement::new(
+                vec![(x - r, y - r), (x + r, y + r)],
+                c.stroke_width(upx(2.2)),
+            ))
+            .and_then(|()| {
+                area.draw(&PathElement::new(
+                    vec![(x - r, y + r), (x + r, y - r)],
+                    c.stroke_width(upx(2.2)),
+                ))
+            }),
+    }
+    .map_err(fail)
+}
+
+/// A corner of the plotting area for a legend or note.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Corner {
+    /// Top left.
+    UpperLeft,
+    /// Top right.
+    UpperRight,
+    /// Bottom left.
+    LowerLeft,
+    /// Bottom right.
+    LowerRight,
+}
+
+/// Draws a legend box in a corner of the chart's plotting area: one row per entry, a line sample
+/// with dash and marker, then the label. The box is sized from [`text_width`], so the text stays
+/// inside it.
+pub fn legend<X, Y>(
+    chart: &Chart<'_, '_, X, Y>,
+    entries: &[(String, Look)],
+    corner: Corner,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    legend_in(&chart.plotting_area().strip_coord_spec(), entries, corner)
+}
+
+/// [`legend`] on any area (its corner, inset by 10 px).
+pub fn legend_in(area: &Area<'_>, entries: &[(String, Look)], corner: Corner) -> Result<(), String> {
+    if entries.is_empty() {
+        return Ok(());
+    }
+    let (pad, sample, gap, row) = (8.0, 38.0, 8.0, TICK * 1.45);
+    let widest = entries
+        .iter()
+        .map(|(label, _)| text_width(label, TICK))
+        .fold(0.0, f64::max);
+    let (w, h) = (
+        pad + sample + gap + widest + pad,
+        pad + row * entries.len() as f64 + pad * 0.5,
+    );
+    let (aw, ah) = area.dim_in_pixel();
+    let (aw, ah) = (aw as f64 / SCALE, ah as f64 / SCALE);
+    let inset = 10.0;
+    let x = match corner {
+        Corner::UpperLeft | Corner::LowerLeft => inset,
+        Corner::UpperRight | Corner::LowerRight => aw - inset - w,
+    };
+    let y = match corner {
+        Corner::UpperLeft | Corner::UpperRight => inset,
+        Corner::LowerLeft | Corner::LowerRight => ah - inset - h,
+    };
+    let (x, y) = (x.max(0.0), y.max(0.0));
+    area.draw(&Rectangle::new(
+        [(px(x), px(y)), (px(x + w), px(y + h))],
+        WHITE.mix(0.92).filled(),
+    ))
+    .map_err(fail)?;
+    area.draw(&Rectangle::new(
+        [(px(x), px(y)), (px(x + w), px(y + h))],
+        BLACK.mix(0.5).stroke_width(upx(1.0)),
+    ))
+    .map_err(fail)?;
+    let text = font(TICK)
+        .into_text_style(area)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    for (k, (label, look)) in entries.iter().enumerate() {
+        let yc = y + pad + row * (k as f64 + 0.5);
+        let (x0, x1) = (x + pad, x + pad + sample);
+        let style = look.colour.stroke_width(upx(LINE));
+        let line = vec![(px(x0), px(yc)), (px(x1), px(yc))];
+        match look.dash {
+            None => area.draw(&PathElement::new(line, style)),
+            Some((dash, gap)) => area.draw(&plotters::element::DashedPathElement::new(
+                line.into_iter(),
+                upx(dash),
+                upx(gap),
+                style,
+            )),
+        }
+        .map_err(fail)?;
+        marker_at(area, (px(0.5 * (x0 + x1)), px(yc)), look)?;
+        area.draw(&Text::new(
+            label.clone(),
+            (px(x1 + gap), px(yc)),
+            text.clone(),
+        ))
+        .map_err(fail)?;
+    }
+    Ok(())
+}
+
+/// Writes `lines` centred in the chart's plotting area on a white box: the note that replaces the
+/// curves of a chart with nothing to draw.
+pub fn note_centre<X, Y>(chart: &Chart<'_, '_, X, Y>, lines: &[String]) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let area = chart.plotting_area().strip_coord_spec();
+    let (aw, ah) = area.dim_in_pixel();
+    let (aw, ah) = (aw as f64 / SCALE, ah as f64 / SCALE);
+    let row = LABEL * 1.5;
+    let widest = lines
+        .iter()
+        .map(|l| text_width(l, LABEL))
+        .fold(0.0, f64::max);
+    let (w, h) = (widest + 24.0, row * lines.len() as f64 + 16.0);
+    let (x, y) = (0.5 * (aw - w), 0.5 * (ah - h));
+    area.draw(&Rectangle::new(
+        [(px(x), px(y)), (px(x + w), px(y + h))],
+        WHITE.filled(),
+    ))
+    .map_err(fail)?;
+    area.draw(&Rectangle::new(
+        [(px(x), px(y)), (px(x + w), px(y + h))],
+        BLACK.mix(0.5).stroke_width(upx(1.0)),
+    ))
+    .map_err(fail)?;
+    let text = font(LABEL)
+        .into_text_style(&area)
+        .pos(Pos::new(HPos::Center, VPos::Center));
+    for (k, line) in lines.iter().enumerate() {
+        area.draw(&Text::new(
+            line.clone(),
+            (px(0.5 * aw), px(y + 8.0 + row * (k as f64 + 0.5))),
+            text.clone(),
+        ))
+        .map_err(fail)?;
+    }
+    Ok(())
+}
+
+/// Writes a one-line note in a corner of the chart's plotting area (e.g. "clipped at ...").
+pub fn note_corner<X, Y>(chart: &Chart<'_, '_, X, Y>, note: &str, corner: Corner) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let area = chart.plotting_area().strip_coord_spec();
+    let (aw, ah) = area.dim_in_pixel();
+    let (aw, ah) = (aw as f64 / SCALE, ah as f64 / SCALE);
+    let (x, h) = match corner {
+        Corner::UpperLeft | Corner::LowerLeft => (8.0, HPos::Left),
+        Corner::UpperRight | Corner::LowerRight => (aw - 8.0, HPos::Right),
+    };
+    let (y, v) = match corner {
+        Corner::UpperLeft | Corner::UpperRight => (8.0, VPos::Top),
+        Corner::LowerLeft | Corner::LowerRight => (ah - 8.0, VPos::Bottom),
+    };
+    let grey = BLACK.mix(0.75);
+    let text = font(TICK)
+        .into_text_style(&area)
+        .color(&grey)
+        .pos(Pos::new(h, v));
+    area.draw(&Text::new(note.to_string(), (px(x), px(y)), text))
+        .map_err(fail)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn printed_size_replaces_the_drawing_size_once() {
+        let mut svg = String::new();
+        {
+            let root = page(&mut svg, 400, "t", "").unwrap();
+            root.present().unwrap();
+        }
+        let svg = finish(svg, 400);
+        assert!(svg.starts_with("<svg width=\"860\" height=\"400\" viewBox=\"0 0 6880 3200\""));
+        // Fonts: 21 px printed is 168 drawing units.
+        assert!(svg.contains("font-size=\"168"), "{}", &svg[..400]);
+    }
+
+    #[test]
+    fn ticks_read_plainly() {
+        assert_eq!(tick(&0.05), "0.05");
+        assert_eq!(tick(&1000.0), "1000");
+        assert_eq!(tick(&1e-4), "1e-4");
+        assert_eq!(tick(&1e6), "1e6");
+        assert_eq!(tick(&0.0), "0");
+    }
+
+    #[test]
+    fn looks_differ_in_colour_dash_and_marker() {
+        for i in 0..7 {
+            for j in 0..i {
+                let (a, b) = (look(i), look(j));
+                assert!(a.colour != b.colour && a.dash != b.dash && a.marker != b.marker);
+            }
+        }
+    }
+}
