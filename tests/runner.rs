@@ -60,8 +60,8 @@ fn setup(manifest: &str) -> (tempfile::TempDir, PathBuf) {
     (dir, path)
 }
 
-/// `runs.csv` without its `wall_ms` column, and `trace.csv`, as text.
-fn results(dir: &Path) -> (String, String) {
+/// `runs.csv` without its `wall_ms` column, and `trace.csv` and `anytime.csv`, as text.
+fn results(dir: &Path) -> (String, String, String) {
     let mut reader = csv::Reader::from_path(dir.join("runs.csv")).unwrap();
     let headers = reader.headers().unwrap().clone();
     let wall = headers.iter().position(|h| h == "wall_ms").unwrap();
@@ -77,7 +77,11 @@ fn results(dir: &Path) -> (String, String) {
         runs.push_str(&row.join(","));
         runs.push('\n');
     }
-    (runs, fs::read_to_string(dir.join("trace.csv")).unwrap())
+    (
+        runs,
+        fs::read_to_string(dir.join("trace.csv")).unwrap(),
+        fs::read_to_string(dir.join("anytime.csv")).unwrap(),
+    )
 }
 
 #[test]
@@ -102,6 +106,45 @@ fn thread_count_does_not_change_the_results() {
         MANIFEST
     );
     assert!(!dir.path().join("one/.runs").exists());
+    anytime_agrees_with_runs_and_trace(&dir.path().join("one"));
+}
+
+/// Every run's `anytime.csv` rows against its `runs.csv` row and its thinned trace: the last
+/// budget row is the run's result; a target is hit no later than the first thinned trace row at
+/// or below it (the trace keeps a subset of the improvements) and at an improvement the trace's
+/// best objective confirms; hitting times grow as the targets fall.
+fn anytime_agrees_with_runs_and_trace(dir: &Path) {
+    use steerbench::experiment::records::{self, AnytimeRecord, RunRecord, TraceRecord};
+    let runs: Vec<RunRecord> = records::read(&dir.join("runs.csv")).unwrap();
+    let trace: Vec<TraceRecord> = records::read(&dir.join("trace.csv")).unwrap();
+    let anytime: Vec<AnytimeRecord> = records::read(&dir.join("anytime.csv")).unwrap();
+    assert!(
+        anytime.windows(2).all(|w| w[0].run <= w[1].run),
+        "plan order"
+    );
+    for run in &runs {
+        let rows: Vec<&AnytimeRecord> = anytime.iter().filter(|a| a.run == run.run).collect();
+        let last = rows.iter().rfind(|a| a.kind == "budget").unwrap();
+        assert_eq!(last.budget, Some(run.evaluations));
+        assert_eq!(last.objective, run.objective);
+        assert_eq!(last.max_err_deg, Some(run.max_err_deg));
+        assert_eq!(last.status, Some(run.status));
+        let hits: Vec<&&AnytimeRecord> = rows.iter().filter(|a| a.kind == "target").collect();
+        assert!(!hits.is_empty(), "run {} reached F = 100", run.run);
+        assert!(hits.windows(2).all(|w| {
+            w[0].target_objective > w[1].target_objective && w[0].evaluations <= w[1].evaluations
+        }));
+        let thinned: Vec<&TraceRecord> = trace.iter().filter(|t| t.run == run.run).collect();
+        for hit in hits {
+            let t = hit.target_objective.unwrap();
+            assert!(hit.objective <= t);
+            let later = thinned
+                .iter()
+                .find(|r| r.objective <= t)
+                .expect("the trace reaches every target the run reached");
+            assert!(hit.evaluations <= later.evaluations, "{hit:?} {later:?}");
+        }
+    }
 }
 
 #[test]
@@ -159,7 +202,7 @@ fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
     ));
     let partial = dir.path().join("cut/.runs");
     let done = fs::read_dir(&partial).unwrap().count();
-    assert_eq!(done, 14, "seven runs, two files each");
+    assert_eq!(done, 21, "seven runs, three files each");
     assert!(!dir.path().join("cut/runs.csv").exists());
     // What a kill in the middle of writing leaves: a stray temporary file and a damaged run file.
     fs::write(partial.join("000009.run.tmp"), "solver,t1\nga,-").unwrap();
@@ -167,7 +210,7 @@ fn an_interrupted_run_resumes_to_the_uninterrupted_result() {
     // Without --resume the folder is refused and left as it is.
     let refused = steerbench(dir.path(), &["run", "m.toml", "--out", "cut"]);
     assert_eq!(refused.status.code(), Some(2));
-    assert_eq!(fs::read_dir(&partial).unwrap().count(), 15);
+    assert_eq!(fs::read_dir(&partial).unwrap().count(), 22);
     ok(steerbench(
         dir.path(),
         &["run", "m.toml", "--out", "cut", "--resume"],
@@ -219,16 +262,21 @@ fn a_killed_run_resumes_to_the_uninterrupted_result() {
 fn a_refused_run_leaves_earlier_results_untouched() {
     let (dir, _) = setup(MANIFEST);
     ok(steerbench(dir.path(), &["run", "m.toml", "--out", "r"]));
-    let before: Vec<(String, Vec<u8>)> =
-        ["runs.csv", "trace.csv", "provenance.toml", "manifest.toml"]
-            .iter()
-            .map(|f| {
-                (
-                    f.to_string(),
-                    fs::read(dir.path().join("r").join(f)).unwrap(),
-                )
-            })
-            .collect();
+    let before: Vec<(String, Vec<u8>)> = [
+        "runs.csv",
+        "trace.csv",
+        "anytime.csv",
+        "provenance.toml",
+        "manifest.toml",
+    ]
+    .iter()
+    .map(|f| {
+        (
+            f.to_string(),
+            fs::read(dir.path().join("r").join(f)).unwrap(),
+        )
+    })
+    .collect();
     // Run again without flags, resume with another manifest, and a bad manifest: all refused.
     let again = steerbench(dir.path(), &["run", "m.toml", "--out", "r"]);
     assert_eq!(again.status.code(), Some(2));

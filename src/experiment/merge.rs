@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use super::manifest;
 use super::plan::{Shard, plan};
 use super::provenance::{Provenance, now_utc};
-use super::records::{self, RunRecord, TraceRecord};
+use super::records::{self, AnytimeRecord, RunRecord, TraceRecord};
 use super::runner::{RunError, io};
 
 /// Merges finished shard folders into `out` (which must not hold results unless `force`).
@@ -65,13 +65,24 @@ pub fn merge(out: &Path, shards: &[PathBuf], force: bool) -> Result<usize, RunEr
 
     let mut runs: Vec<RunRecord> = Vec::new();
     let mut traces: Vec<TraceRecord> = Vec::new();
+    let mut anytime: Vec<AnytimeRecord> = Vec::new();
     for dir in shards {
         runs.extend(records::read::<RunRecord>(&dir.join("runs.csv")).map_err(RunError::Input)?);
         traces
             .extend(records::read::<TraceRecord>(&dir.join("trace.csv")).map_err(RunError::Input)?);
+        let anytime_csv = dir.join("anytime.csv");
+        if !anytime_csv.exists() {
+            return Err(RunError::Input(format!(
+                "{}: missing; the shard comes from an older steerbench and must be rerun",
+                anytime_csv.display()
+            )));
+        }
+        anytime.extend(records::read::<AnytimeRecord>(&anytime_csv).map_err(RunError::Input)?);
     }
+    // Stable sorts: each run's rows keep their order.
     runs.sort_by_key(|r| r.run);
     traces.sort_by_key(|t| t.run);
+    anytime.sort_by_key(|t| t.run);
     for pair in runs.windows(2) {
         if pair[0].run == pair[1].run {
             return Err(RunError::Input(format!(
@@ -99,13 +110,15 @@ pub fn merge(out: &Path, shards: &[PathBuf], force: bool) -> Result<usize, RunEr
         )));
     }
     fs::create_dir_all(out).map_err(io(out))?;
-    let (manifest_copy, trace_csv, runs_csv) = (
+    let (manifest_copy, trace_csv, anytime_csv, runs_csv) = (
         out.join("manifest.toml"),
         out.join("trace.csv"),
+        out.join("anytime.csv"),
         out.join("runs.csv"),
     );
     fs::write(&manifest_copy, &manifest.source).map_err(io(&manifest_copy))?;
     records::write_atomic(&trace_csv, &traces).map_err(io(&trace_csv))?;
+    records::write_atomic(&anytime_csv, &anytime).map_err(io(&anytime_csv))?;
     records::write_atomic(&runs_csv, &runs).map_err(io(&runs_csv))?;
     let merged = Provenance {
         shard: Shard::WHOLE.to_string(),

@@ -1,5 +1,6 @@
 //! Experiments: manifests in, a plan of runs, runs executed and written as CSV.
 
+pub mod anytime;
 pub mod manifest;
 pub mod merge;
 pub mod plan;

@@ -1,4 +1,4 @@
-//! The rows of `runs.csv` and `trace.csv` (SPEC §6): tidy, one observation per row, columns named
+//! The rows of `runs.csv`, `trace.csv` (SPEC §6) and `anytime.csv` (see [`super::anytime`]): tidy, one observation per row, columns named
 //! so that pandas and R read them as they are.
 
 use std::fs;
@@ -100,6 +100,41 @@ pub struct TraceRecord {
     pub run: usize,
 }
 
+/// One row of `anytime.csv` (see [`super::anytime`] for what the rows mean): a hitting time of an
+/// `F` target (`kind = target`) or the best-so-far design at a budget (`kind = budget`). Columns
+/// that do not apply to a kind are empty. The rows of a run follow its plan position `run`, which
+/// joins them to `runs.csv` (and to any columns appended there).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AnytimeRecord {
+    /// Solver label.
+    pub solver: String,
+    /// Configuration sign `t1`.
+    pub t1: i8,
+    /// Configuration sign `t2`.
+    pub t2: i8,
+    /// Configuration sign `t3`.
+    pub t3: i8,
+    /// Replicate number.
+    pub replicate: u64,
+    /// Position of the run in the plan.
+    pub run: usize,
+    /// `target` or `budget`.
+    pub kind: String,
+    /// The `F` target `10^(k/8)` (`target` rows).
+    pub target_objective: Option<f64>,
+    /// The budget in evaluations; the run's total on its last `budget` row (`budget` rows).
+    pub budget: Option<u64>,
+    /// `target`: the first evaluation count with best-so-far `F <= target_objective`; `budget`:
+    /// the count at which the design of the row was found (the run's total on the last row).
+    pub evaluations: u64,
+    /// The best-so-far `F` at `evaluations` (the run's result on the last `budget` row).
+    pub objective: f64,
+    /// Dense-sweep max structural error of that design (`budget` rows; degrees).
+    pub max_err_deg: Option<f64>,
+    /// Status of that design (`budget` rows).
+    pub status: Option<Status>,
+}
+
 /// Writes rows as CSV with a header to `path` atomically: a temporary file in the same folder,
 /// flushed and synced, then renamed over `path`. A reader sees the old file or the whole new one.
 pub fn write_atomic<T: Table>(path: &Path, rows: &[T]) -> std::io::Result<()> {
@@ -145,6 +180,11 @@ impl Table for RunRecord {
 max_err_deg,rms_err_deg,max_err_right_deg,min_transmission_deg,assembles,a,b,c,d,e,beta,status,\
 run,kind,stop,penalty,worst_inner_deg,rms_err_right_deg,right_reach_deg,right_locks,\
 min_transmission_right_deg,straight_outer_deg";
+}
+
+impl Table for AnytimeRecord {
+    const HEADER: &'static str = "solver,t1,t2,t3,replicate,run,kind,target_objective,budget,\
+evaluations,objective,max_err_deg,status";
 }
 
 impl Table for TraceRecord {

@@ -3,11 +3,11 @@
 //!
 //! Contract of the folder, which `--resume` and `merge` rely on:
 //! - `manifest.toml` is the manifest as run; `provenance.toml` records its SHA-256 and how it ran.
-//! - While running, each finished run is written at once to `.runs/NNNNNN.trace.csv` and then
-//!   `.runs/NNNNNN.run.csv`, each atomically (temporary file, sync, rename): a run whose
-//!   `.run.csv` exists is complete; anything else is redone on resume.
-//! - At the end `runs.csv` and `trace.csv` are written atomically in plan order and `.runs/` is
-//!   removed. Their contents depend only on the manifest (not on threads, shards or resumes); only
+//! - While running, each finished run is written at once to `.runs/NNNNNN.trace.csv`,
+//!   `.runs/NNNNNN.anytime.csv` and then `.runs/NNNNNN.run.csv`, each atomically (temporary file,
+//!   sync, rename): a run whose `.run.csv` exists is complete; anything else is redone on resume.
+//! - At the end `runs.csv`, `trace.csv` and `anytime.csv` (exact hitting times and fixed-budget
+//!   designs, [`super::anytime`]) are written atomically in plan order and `.runs/` is removed. Their contents depend only on the manifest (not on threads, shards or resumes); only
 //!   `wall_ms` and `provenance.toml` record the circumstances.
 
 use std::fs;
@@ -20,10 +20,11 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+use super::anytime;
 use super::manifest::Manifest;
 use super::plan::{Run, Shard, plan};
 use super::provenance::{Provenance, build_info, now_utc, sha256_hex};
-use super::records::{self, RunRecord, TraceRecord};
+use super::records::{self, AnytimeRecord, RunRecord, TraceRecord};
 use crate::model::{Objective, Status, metrics};
 use crate::solve::{self, Outcome, Problem, TracePoint};
 
@@ -90,7 +91,13 @@ pub struct Summary {
 }
 
 /// The files a results folder holds; `--force` removes exactly these.
-const OWN_FILES: [&str; 4] = ["runs.csv", "trace.csv", "provenance.toml", "manifest.toml"];
+const OWN_FILES: [&str; 5] = [
+    "runs.csv",
+    "trace.csv",
+    "anytime.csv",
+    "provenance.toml",
+    "manifest.toml",
+];
 const PARTIAL_DIR: &str = ".runs";
 
 /// Runs `manifest` (its part `options.shard`) into `options.out`.
@@ -144,8 +151,8 @@ pub fn execute(manifest: &Manifest, options: &RunOptions) -> Result<Summary, Run
         pending
             .par_iter()
             .map(|run| {
-                let (record, trace) = execute_run(manifest, run);
-                write_run(&partial, &record, &trace)?;
+                let (record, trace, anytime) = execute_run(manifest, run);
+                write_run(&partial, &record, &trace, &anytime)?;
                 if record.status == Status::Ok {
                     let mut best = best.lock().expect("no panics while held");
                     *best = best.min(record.max_err_deg);
@@ -297,44 +304,68 @@ fn trace_file(partial: &Path, index: usize) -> PathBuf {
     partial.join(format!("{index:06}.trace.csv"))
 }
 
-/// A run is done when its run file holds exactly its record and its trace file reads.
+fn anytime_file(partial: &Path, index: usize) -> PathBuf {
+    partial.join(format!("{index:06}.anytime.csv"))
+}
+
+/// A run is done when its run file holds exactly its record and its trace and anytime files read.
 fn is_done(partial: &Path, run: &Run) -> bool {
     let records: Result<Vec<RunRecord>, String> = records::read(&run_file(partial, run.index));
     let traces: Result<Vec<TraceRecord>, String> = records::read(&trace_file(partial, run.index));
-    matches!((records, traces), (Ok(r), Ok(_)) if r.len() == 1 && r[0].run == run.index)
+    let anytime: Result<Vec<AnytimeRecord>, String> =
+        records::read(&anytime_file(partial, run.index));
+    matches!((records, traces, anytime), (Ok(r), Ok(_), Ok(_)) if r.len() == 1 && r[0].run == run.index)
 }
 
-fn write_run(partial: &Path, record: &RunRecord, trace: &[TraceRecord]) -> Result<(), RunError> {
+/// Writes a finished run's files, its `.run.csv` last (the mark of a complete run).
+fn write_run(
+    partial: &Path,
+    record: &RunRecord,
+    trace: &[TraceRecord],
+    anytime: &[AnytimeRecord],
+) -> Result<(), RunError> {
     let trace_path = trace_file(partial, record.run);
     records::write_atomic(&trace_path, trace).map_err(io(&trace_path))?;
+    let anytime_path = anytime_file(partial, record.run);
+    records::write_atomic(&anytime_path, anytime).map_err(io(&anytime_path))?;
     let run_path = run_file(partial, record.run);
     records::write_atomic(&run_path, std::slice::from_ref(record)).map_err(io(&run_path))
 }
 
-/// Writes `runs.csv` and `trace.csv` in plan order from the per-run files, then removes them.
+/// Writes `runs.csv`, `trace.csv` and `anytime.csv` in plan order from the per-run files, then
+/// removes them.
 fn finalize(out: &Path, runs: &[Run]) -> Result<Vec<RunRecord>, RunError> {
     let partial = out.join(PARTIAL_DIR);
     let runs_csv = out.join("runs.csv");
     let mut all_runs = Vec::with_capacity(runs.len());
     let mut all_traces = Vec::new();
+    let mut all_anytime = Vec::new();
     for run in runs {
         let mut record: Vec<RunRecord> =
             records::read(&run_file(&partial, run.index)).map_err(RunError::Io)?;
         let trace: Vec<TraceRecord> =
             records::read(&trace_file(&partial, run.index)).map_err(RunError::Io)?;
+        let anytime: Vec<AnytimeRecord> =
+            records::read(&anytime_file(&partial, run.index)).map_err(RunError::Io)?;
         all_runs.append(&mut record);
         all_traces.extend(trace);
+        all_anytime.extend(anytime);
     }
     let trace_csv = out.join("trace.csv");
     records::write_atomic(&trace_csv, &all_traces).map_err(io(&trace_csv))?;
+    let anytime_csv = out.join("anytime.csv");
+    records::write_atomic(&anytime_csv, &all_anytime).map_err(io(&anytime_csv))?;
     records::write_atomic(&runs_csv, &all_runs).map_err(io(&runs_csv))?;
     fs::remove_dir_all(&partial).map_err(io(&partial))?;
     Ok(all_runs)
 }
 
 /// Executes one run: its problem, its solver, its seeded generator, then the metrics of the best
-/// design and the thinned trace. Depends only on the manifest and the run.
-pub fn execute_run(manifest: &Manifest, run: &Run) -> (RunRecord, Vec<TraceRecord>) {
+/// design, the thinned trace and the exact anytime rows. Depends only on the manifest and the run.
+pub fn execute_run(
+    manifest: &Manifest,
+    run: &Run,
+) -> (RunRecord, Vec<TraceRecord>, Vec<AnytimeRecord>) {
     let spec = &manifest.solvers[run.solver];
     let objective = Objective::new(manifest.vehicle, &manifest.objective, run.configuration);
     let problem = Problem::new(
@@ -399,7 +430,48 @@ pub fn execute_run(manifest: &Manifest, run: &Run) -> (RunRecord, Vec<TraceRecor
             run: run.index,
         })
         .collect();
-    (record, trace)
+    let anytime = anytime_records(&record, &outcome, problem.objective(), sweep_points);
+    (record, trace, anytime)
+}
+
+/// The rows of `anytime.csv` of a run: its hitting times of the `F` grid, then its designs at the
+/// fixed budgets and at its end ([`anytime`]).
+fn anytime_records(
+    record: &RunRecord,
+    outcome: &Outcome,
+    objective: &Objective,
+    sweep_points: usize,
+) -> Vec<AnytimeRecord> {
+    let row = |kind: &str, evaluations: u64, objective: f64| AnytimeRecord {
+        solver: record.solver.clone(),
+        t1: record.t1,
+        t2: record.t2,
+        t3: record.t3,
+        replicate: record.replicate,
+        run: record.run,
+        kind: kind.to_string(),
+        target_objective: None,
+        budget: None,
+        evaluations,
+        objective,
+        max_err_deg: None,
+        status: None,
+    };
+    let hits = anytime::hits(&outcome.trace)
+        .into_iter()
+        .map(|h| AnytimeRecord {
+            target_objective: Some(h.target),
+            ..row("target", h.evaluations, h.objective)
+        });
+    let budgets = anytime::at_budgets(outcome, objective, sweep_points)
+        .into_iter()
+        .map(|b| AnytimeRecord {
+            budget: Some(b.budget),
+            max_err_deg: Some(b.max_err_deg),
+            status: Some(b.status),
+            ..row("budget", b.evaluations, b.objective)
+        });
+    hits.chain(budgets).collect()
 }
 
 /// The improvements kept for `trace.csv`: in each log-spaced bin of evaluations
