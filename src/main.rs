@@ -74,6 +74,17 @@ enum Command {
         #[arg(long)]
         replicate: Option<u64>,
     },
+    /// Export a results folder for IOHanalyzer and iohinspector (SPEC §7).
+    Export {
+        /// A results folder.
+        dir: PathBuf,
+        /// The format (only `iohprofiler`).
+        #[arg(long, value_enum)]
+        format: ExportFormat,
+        /// The folder to write (must not exist or be empty).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Compare two solvers of a results folder, configuration by configuration.
     Compare {
         /// A results folder.
@@ -94,6 +105,13 @@ enum Command {
         #[arg(required = true)]
         shards: Vec<PathBuf>,
     },
+}
+
+/// Export formats.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ExportFormat {
+    /// IOHprofiler's JSON format (IOHanalyzer, iohinspector).
+    Iohprofiler,
 }
 
 /// A failure and its exit status.
@@ -144,6 +162,11 @@ fn main() -> ExitCode {
             replicate,
         }) => report(&dir, config.as_deref(), solver, replicate),
         Some(Command::Compare { dir, solvers }) => compare(&dir, &solvers),
+        Some(Command::Export {
+            dir,
+            format: ExportFormat::Iohprofiler,
+            out,
+        }) => export(&dir, &out),
         // The main job: the paper's experiment, continued where an earlier invocation stopped.
         None => run(
             Path::new(PAPER_MANIFEST),
@@ -272,6 +295,23 @@ fn report(
     for file in files {
         println!("  {}", file.display());
     }
+    Ok(())
+}
+
+fn export(dir: &Path, out: &Path) -> Result<(), Failure> {
+    let exported =
+        steerbench::report::iohprofiler::export(dir, out).map_err(Failure::input)?;
+    println!(
+        "exported {} runs into {} files under {} (improvements from {})",
+        exported.runs,
+        exported.files.len(),
+        out.display(),
+        if exported.anytime {
+            "trace.csv and anytime.csv"
+        } else {
+            "trace.csv alone: no anytime.csv, so improvements are thinned to one per log bin"
+        }
+    );
     Ok(())
 }
 

@@ -8,6 +8,7 @@
 //! is seeded.
 
 pub mod figures;
+pub mod iohprofiler;
 pub mod stats;
 pub mod tables;
 
