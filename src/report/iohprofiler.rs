@@ -190,7 +190,10 @@ pub fn export(dir: &Path, out: &Path) -> Result<Exported, String> {
             let mut dat = String::new();
             let mut runs = Vec::new();
             for run in &group.runs {
-                debug_assert_eq!(configuration_of(run.t1, run.t2, run.t3), Some(c.configuration));
+                debug_assert_eq!(
+                    configuration_of(run.t1, run.t2, run.t3),
+                    Some(c.configuration)
+                );
                 let mut trace = traces.get(&run.run).cloned().unwrap_or_default();
                 // The trace's final row is the result, not necessarily an improvement.
                 trace.pop();
@@ -237,7 +240,10 @@ pub fn export(dir: &Path, out: &Path) -> Result<Exported, String> {
                 }],
             };
             let json = serde_json::to_string_pretty(&info).map_err(|e| e.to_string())?;
-            files.push((folder.join(format!("IOHprofiler_f{id}_{name}.json")), json + "\n"));
+            files.push((
+                folder.join(format!("IOHprofiler_f{id}_{name}.json")),
+                json + "\n",
+            ));
             files.push((folder.join(&dat_path), dat));
         }
     }
@@ -286,7 +292,14 @@ mod tests {
         let rows = run_rows(&r, &trace, &anytime);
         assert_eq!(
             rows,
-            vec![(1, 5.0), (4, 0.9), (9, 0.5), (40, 0.05), (70, 0.02), (100, 0.01)]
+            vec![
+                (1, 5.0),
+                (4, 0.9),
+                (9, 0.5),
+                (40, 0.05),
+                (70, 0.02),
+                (100, 0.01)
+            ]
         );
     }
 

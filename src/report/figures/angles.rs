@@ -158,7 +158,10 @@ pub fn delta_figure(chosen: &Chosen<'_>, max_inner: f64, sweep: &Sweep) -> Resul
             (
                 "Δδ = δi − δo, linkage (eq. 28)".into(),
                 style::look(k),
-                points.iter().map(|p| (p.inner_deg, p.delta_deg())).collect(),
+                points
+                    .iter()
+                    .map(|p| (p.inner_deg, p.delta_deg()))
+                    .collect(),
             ),
         ],
         note: None,

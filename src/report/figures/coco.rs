@@ -54,10 +54,7 @@ pub fn ecdf(
         .max()
         .unwrap_or(1)
         .max(10) as f64;
-    let title = format!(
-        "Runtime ECDF, t = {}",
-        configuration_label(configuration)
-    );
+    let title = format!("Runtime ECDF, t = {}", configuration_label(configuration));
     let subtitle = match (targets.first(), targets.last()) {
         (Some(easy), Some(hard)) => format!(
             "{} error targets log-spaced from {}° to {}° (the best ok run here)",
@@ -97,8 +94,7 @@ pub fn ecdf(
                     }
                 }
                 let total = hits.len().max(1) as f64;
-                let mut times: Vec<f64> =
-                    hits.iter().flatten().map(|&h| h.max(1) as f64).collect();
+                let mut times: Vec<f64> = hits.iter().flatten().map(|&h| h.max(1) as f64).collect();
                 times.sort_by(f64::total_cmp);
                 let mut points = vec![(1.0, 0.0)];
                 for (k, t) in times.iter().enumerate() {

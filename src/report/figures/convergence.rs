@@ -121,13 +121,8 @@ pub fn figure(
         .flat_map(|c| c.points.iter().map(|p| p.1))
         .fold(f64::INFINITY, f64::min);
     let (y_lo, y_hi) = log_range(bottom / 1.3, top, FLOOR_DEG);
-    let clipped = curves
-        .iter()
-        .any(|c| c.points.iter().any(|p| p.3 > y_hi));
-    let title = format!(
-        "Convergence, t = {}",
-        configuration_label(configuration)
-    );
+    let clipped = curves.iter().any(|c| c.points.iter().any(|p| p.3 > y_hi));
+    let title = format!("Convergence, t = {}", configuration_label(configuration));
     let subtitle = "median and interquartile range over runs of the best-so-far design's error";
     let mut svg = String::new();
     {

@@ -115,7 +115,10 @@ pub fn figure(results: &Results, chosen: &Chosen<'_>) -> Result<String, String> 
         )?;
         let grey = RGBColor(120, 120, 120);
         chart
-            .draw_series(LineSeries::new([a1, a2], grey.stroke_width(style::upx(1.2))))
+            .draw_series(LineSeries::new(
+                [a1, a2],
+                grey.stroke_width(style::upx(1.2)),
+            ))
             .map_err(style::fail)?;
         let mut entries = Vec::new();
         for d in &poses {
@@ -128,10 +131,7 @@ pub fn figure(results: &Results, chosen: &Chosen<'_>) -> Result<String, String> 
                 .map_err(style::fail)?;
             for w in [d.left_wheel, d.right_wheel] {
                 chart
-                    .draw_series(LineSeries::new(
-                        w,
-                        c.mix(0.6).stroke_width(style::upx(6.0)),
-                    ))
+                    .draw_series(LineSeries::new(w, c.mix(0.6).stroke_width(style::upx(6.0))))
                     .map_err(style::fail)?;
             }
             let bars = [a1, d.c1, d.d1, b, d.d2, d.c2, a2, d.d2, d.d1];
@@ -158,7 +158,10 @@ pub fn figure(results: &Results, chosen: &Chosen<'_>) -> Result<String, String> 
             .draw_series([a1, a2, b].into_iter().map(|p| {
                 EmptyElement::at(p)
                     + Rectangle::new(
-                        [(-style::px(5.0), -style::px(5.0)), (style::px(5.0), style::px(5.0))],
+                        [
+                            (-style::px(5.0), -style::px(5.0)),
+                            (style::px(5.0), style::px(5.0)),
+                        ],
                         BLACK.filled(),
                     )
             }))

@@ -83,8 +83,11 @@ impl Choice {
             .filter(|s| here.iter().any(|r| &r.solver == s))
             .collect();
         let runs_of = |solver: &str| -> Vec<&RunRecord> {
-            let mut runs: Vec<&RunRecord> =
-                here.iter().copied().filter(|r| r.solver == solver).collect();
+            let mut runs: Vec<&RunRecord> = here
+                .iter()
+                .copied()
+                .filter(|r| r.solver == solver)
+                .collect();
             runs.sort_by(|a, b| run_order(a, b));
             runs
         };

@@ -53,9 +53,10 @@ pub fn upx(v: f64) -> u32 {
     px(v).max(0) as u32
 }
 
-/// A font of `size` printed pixels.
+/// A font of at least `size` printed pixels (plotters drops the fraction of a font size, so it is
+/// rounded up here).
 pub fn font(size: f64) -> (&'static str, f64) {
-    (FONT, size * SCALE * PLOTTERS_FONT_FACTOR)
+    (FONT, (size * SCALE * PLOTTERS_FONT_FACTOR).ceil())
 }
 
 /// The estimated printed width of `text` at `size` px.
@@ -325,17 +326,26 @@ pub fn marker_at(area: &Area<'_>, p: (i32, i32), look: &Look) -> Result<(), Stri
             fill,
         )),
         Marker::Square => area.draw(&Rectangle::new(
-            [(x - r * 4 / 5, y - r * 4 / 5), (x + r * 4 / 5, y + r * 4 / 5)],
+            [
+                (x - r * 4 / 5, y - r * 4 / 5),
+                (x + r * 4 / 5, y + r * 4 / 5),
+            ],
             fill,
         )),
         Marker::Box => area
             .draw(&Rectangle::new(
-                [(x - r * 4 / 5, y - r * 4 / 5), (x + r * 4 / 5, y + r * 4 / 5)],
+                [
+                    (x - r * 4 / 5, y - r * 4 / 5),
+                    (x + r * 4 / 5, y + r * 4 / 5),
+                ],
                 white,
             ))
             .and_then(|()| {
                 area.draw(&Rectangle::new(
-                    [(x - r * 4 / 5, y - r * 4 / 5), (x + r * 4 / 5, y + r * 4 / 5)],
+                    [
+                        (x - r * 4 / 5, y - r * 4 / 5),
+                        (x + r * 4 / 5, y + r * 4 / 5),
+                    ],
                     stroke,
                 ))
             }),
@@ -387,7 +397,11 @@ where
 }
 
 /// [`legend`] on any area (its corner, inset by 10 px).
-pub fn legend_in(area: &Area<'_>, entries: &[(String, Look)], corner: Corner) -> Result<(), String> {
+pub fn legend_in(
+    area: &Area<'_>,
+    entries: &[(String, Look)],
+    corner: Corner,
+) -> Result<(), String> {
     if entries.is_empty() {
         return Ok(());
     }
@@ -493,7 +507,11 @@ where
 }
 
 /// Writes a one-line note in a corner of the chart's plotting area (e.g. "clipped at ...").
-pub fn note_corner<X, Y>(chart: &Chart<'_, '_, X, Y>, note: &str, corner: Corner) -> Result<(), String>
+pub fn note_corner<X, Y>(
+    chart: &Chart<'_, '_, X, Y>,
+    note: &str,
+    corner: Corner,
+) -> Result<(), String>
 where
     X: Ranged<ValueType = f64>,
     Y: Ranged<ValueType = f64>,
@@ -531,8 +549,8 @@ mod tests {
         }
         let svg = finish(svg, 400);
         assert!(svg.starts_with("<svg width=\"860\" height=\"400\" viewBox=\"0 0 6880 3200\""));
-        // Fonts: 21 px printed is 168 drawing units.
-        assert!(svg.contains("font-size=\"168"), "{}", &svg[..400]);
+        // Fonts: 21 px printed is 168 drawing units (208.32 rounded up to 209, over 1.24).
+        assert!(svg.contains("font-size=\"168.5"), "{}", &svg[..400]);
     }
 
     #[test]
