@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use steerbench::experiment::manifest;
+use steerbench::experiment::manifest::{self, ReportSettings};
 use steerbench::experiment::plan::Shard;
 use steerbench::experiment::runner::{self, RunError, RunOptions};
 use steerbench::model::design::parse_design;
@@ -60,18 +60,29 @@ enum Command {
         #[arg(long, hide = true)]
         stop_after: Option<usize>,
     },
-    /// Regenerate DIR/summary.md, DIR/summary.tex and DIR/figures/*.svg from the folder's CSV.
+    /// Regenerate summary.md, summary.tex, stats.csv, comparisons.csv and figures/*.svg from
+    /// the CSV of one results folder (into it) or of several sharing a problem (into --out).
     Report {
-        /// A results folder.
-        dir: PathBuf,
+        /// Results folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Where to write (default: the folder itself; required for several).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        resolution: ResolutionFlags,
     },
-    /// Compare two solvers of a results folder, configuration by configuration.
+    /// Compare two solvers configuration by configuration: of one folder (--solvers A,B) or A of
+    /// DIR_A against B of DIR_B.
     Compare {
-        /// A results folder.
-        dir: PathBuf,
-        /// The two solver labels, A,B.
+        /// One results folder, or two (DIR_A DIR_B) sharing a problem.
+        #[arg(required = true, num_args = 1..=2)]
+        dirs: Vec<PathBuf>,
+        /// The two solver labels, A,B (optional across folders holding one solver each).
         #[arg(long, value_delimiter = ',', num_args = 1)]
         solvers: Vec<String>,
+        #[command(flatten)]
+        resolution: ResolutionFlags,
     },
     /// Combine the shard folders of one manifest into what an unsharded run writes.
     Merge {
@@ -85,6 +96,48 @@ enum Command {
         #[arg(required = true)]
         shards: Vec<PathBuf>,
     },
+}
+
+/// The resolutions at which scores tie, overriding the manifest's `[report]`.
+#[derive(clap::Args)]
+struct ResolutionFlags {
+    /// Structural errors within this many degrees tie (default: manifest, else 1e-6).
+    #[arg(long)]
+    error_resolution_deg: Option<f64>,
+    /// Objective values within this relative difference tie (default: manifest, else 1e-9).
+    #[arg(long)]
+    objective_resolution: Option<f64>,
+}
+
+impl ResolutionFlags {
+    /// The settings of `dirs[0]`'s manifest with the flags applied, or `None` without flags.
+    fn settings(&self, first: &Path) -> Result<Option<ReportSettings>, Failure> {
+        if self.error_resolution_deg.is_none() && self.objective_resolution.is_none() {
+            return Ok(None);
+        }
+        for (flag, value) in [
+            ("--error-resolution-deg", self.error_resolution_deg),
+            ("--objective-resolution", self.objective_resolution),
+        ] {
+            if let Some(v) = value
+                && !(v.is_finite() && v >= 0.0)
+            {
+                return Err(Failure::input(format!(
+                    "{flag}: {v} must be a finite non-negative number"
+                )));
+            }
+        }
+        let manifest = manifest::load(&first.join("manifest.toml"))
+            .map_err(|e| Failure::input(e.to_string()))?;
+        let mut settings = manifest.report;
+        if let Some(v) = self.error_resolution_deg {
+            settings.error_resolution_deg = v;
+        }
+        if let Some(v) = self.objective_resolution {
+            settings.objective_resolution = v;
+        }
+        Ok(Some(settings))
+    }
 }
 
 /// A failure and its exit status.
@@ -128,8 +181,16 @@ fn main() -> ExitCode {
             stop_after,
         ),
         Some(Command::Merge { out, force, shards }) => merge(&out, &shards, force),
-        Some(Command::Report { dir }) => report(&dir),
-        Some(Command::Compare { dir, solvers }) => compare(&dir, &solvers),
+        Some(Command::Report {
+            dirs,
+            out,
+            resolution,
+        }) => report(&dirs, out, &resolution),
+        Some(Command::Compare {
+            dirs,
+            solvers,
+            resolution,
+        }) => compare(&dirs, &solvers, &resolution),
         // The main job: the paper's experiment, continued where an earlier invocation stopped.
         None => run(
             Path::new(PAPER_MANIFEST),
@@ -238,23 +299,39 @@ fn print_summary(manifest: &manifest::Manifest, summary: &runner::Summary) {
     }
 }
 
-fn report(dir: &Path) -> Result<(), Failure> {
-    let files = steerbench::report::report(dir).map_err(Failure::input)?;
-    println!("wrote {} files under {}", files.len(), dir.display());
+fn report(dirs: &[PathBuf], out: Option<PathBuf>, flags: &ResolutionFlags) -> Result<(), Failure> {
+    let out = match (out, dirs) {
+        (Some(out), _) => out,
+        (None, [dir]) => dir.clone(),
+        (None, _) => {
+            return Err(Failure::input(
+                "report: several folders need --out DIR for the combined report",
+            ));
+        }
+    };
+    let settings = flags.settings(&dirs[0])?;
+    let files = steerbench::report::report_many(dirs, &out, settings).map_err(Failure::input)?;
+    println!("wrote {} files under {}", files.len(), out.display());
     for file in files {
         println!("  {}", file.display());
     }
     Ok(())
 }
 
-fn compare(dir: &Path, solvers: &[String]) -> Result<(), Failure> {
-    let [a, b] = solvers else {
-        return Err(Failure::input(format!(
-            "--solvers: expected two solver labels A,B, got {}",
-            solvers.len()
-        )));
+fn compare(dirs: &[PathBuf], solvers: &[String], flags: &ResolutionFlags) -> Result<(), Failure> {
+    let pair = match solvers {
+        [] => None,
+        [a, b] => Some((a.clone(), b.clone())),
+        _ => {
+            return Err(Failure::input(format!(
+                "--solvers: expected two solver labels A,B, got {}",
+                solvers.len()
+            )));
+        }
     };
-    let text = steerbench::report::compare(dir, a, b).map_err(Failure::input)?;
+    let settings = flags.settings(&dirs[0])?;
+    let text =
+        steerbench::report::compare::compare(dirs, pair, settings).map_err(Failure::input)?;
     print!("{text}");
     Ok(())
 }

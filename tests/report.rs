@@ -4,9 +4,13 @@
 use std::fs;
 use std::path::Path;
 
-use steerbench::experiment::records::{RunRecord, TraceRecord, write_atomic};
+use steerbench::experiment::anytime;
+use steerbench::experiment::manifest::ReportSettings;
+use steerbench::experiment::records::{AnytimeRecord, RunRecord, TraceRecord, write_atomic};
 use steerbench::model::Status;
-use steerbench::report::{compare, report};
+use steerbench::report::compare::compare;
+use steerbench::report::{report, report_many};
+use steerbench::solve::TracePoint;
 
 /// A good design of configuration (-1, -1, -1) on the paper's vehicle (max error about 0.368 deg),
 /// found by a pattern search while writing these tests.
@@ -18,9 +22,6 @@ const GOOD: [f64; 6] = [
     -2.730654224580066,
     297.1311464881247,
 ];
-
-/// The max error of [`GOOD`] on the 401-point sweep.
-const GOOD_ERROR: f64 = 0.3681539066348023;
 
 const MANIFEST: &str = r#"name = "handmade"
 description = "Hand-made results for the report tests"
@@ -80,7 +81,7 @@ fn run(solver: &str, t: [i8; 3], replicate: u64, error: f64, status: Status) -> 
 }
 
 /// Trace rows of a run with final error `f`: errors `10, 2f, f, f` at evaluations 1, 10, 100,
-/// 1000, so the hitting time of a target `tau` is 10 if `2f <= tau`, else 100 if `f <= tau`.
+/// 1000 (F = error^2 / 1000).
 fn trace(r: &RunRecord) -> Vec<TraceRecord> {
     let f = r.max_err_deg;
     [(1, 10.0), (10, 2.0 * f), (100, f), (1000, f)]
@@ -99,6 +100,53 @@ fn trace(r: &RunRecord) -> Vec<TraceRecord> {
         .collect()
 }
 
+/// The `anytime.csv` rows of a run as the runner writes them for that trace: the grid's hitting
+/// times, then the end row (the budget, 1000, is the run's total).
+fn anytime_rows(r: &RunRecord) -> Vec<AnytimeRecord> {
+    let points: Vec<TracePoint> = trace(r)
+        .iter()
+        .map(|t| TracePoint {
+            evaluations: t.evaluations,
+            objective: t.objective,
+            design: GOOD,
+        })
+        .collect();
+    let base = AnytimeRecord {
+        solver: r.solver.clone(),
+        t1: r.t1,
+        t2: r.t2,
+        t3: r.t3,
+        replicate: r.replicate,
+        run: r.run,
+        kind: "target".into(),
+        target_objective: None,
+        budget: None,
+        evaluations: 0,
+        objective: 0.0,
+        max_err_deg: None,
+        status: None,
+    };
+    let mut rows: Vec<AnytimeRecord> = anytime::hits(&points)
+        .into_iter()
+        .map(|h| AnytimeRecord {
+            target_objective: Some(h.target),
+            evaluations: h.evaluations,
+            objective: h.objective,
+            ..base.clone()
+        })
+        .collect();
+    rows.push(AnytimeRecord {
+        kind: "budget".into(),
+        budget: Some(r.evaluations),
+        evaluations: r.evaluations,
+        objective: r.objective,
+        max_err_deg: Some(r.max_err_deg),
+        status: Some(r.status),
+        ..base
+    });
+    rows
+}
+
 fn write_folder(dir: &Path, manifest: &str, mut runs: Vec<RunRecord>) {
     fs::create_dir_all(dir).unwrap();
     fs::write(dir.join("manifest.toml"), manifest).unwrap();
@@ -106,166 +154,378 @@ fn write_folder(dir: &Path, manifest: &str, mut runs: Vec<RunRecord>) {
         r.run = i;
     }
     let traces: Vec<TraceRecord> = runs.iter().flat_map(trace).collect();
+    let anytime: Vec<AnytimeRecord> = runs.iter().flat_map(anytime_rows).collect();
     write_atomic(&dir.join("runs.csv"), &runs).unwrap();
     write_atomic(&dir.join("trace.csv"), &traces).unwrap();
+    write_atomic(&dir.join("anytime.csv"), &anytime).unwrap();
 }
 
-/// Configuration (-1, -1, -1): alpha errors 0.368, 0.4, 0.6, 0.95 (all ok); beta 1.2, 0.8 (ok),
-/// 0.2 (flipped), 5.0 (unassembled); gamma 0.5 four times. Configuration (1, -1, -1): one
-/// replicate of alpha and beta, tied at 0.7.
+/// The hand-made folder whose answer is known, seven replicates (paired by seed):
+/// - (-1, -1, -1): alpha errors `0.2 + 0.1 k`; gamma the same plus 1e-9 deg (a tie at the default
+///   resolution); beta `3 e + 1` (worse in every replicate). Expected: alpha best, gamma not
+///   significantly worse, beta worse than both (exact Wilcoxon p = 2/128 each, Holm over the two
+///   tested-and-significant pairs and the tie: [0.0469, 1, 0.0469]).
+/// - (1, -1, -1): alpha flipped in every run (not comparable with anyone); beta `0.1 + 0.1 k`,
+///   gamma `0.5 + 0.2 k`. Expected: beta best, gamma worse (p = 0.0156, one pair tested).
+/// - (1, 1, 1): every run flipped: no best solver, every pair not comparable.
 fn handmade(dir: &Path) {
-    let paper = [-1, -1, -1];
-    let other = [1, -1, -1];
     let mut runs = Vec::new();
-    for (k, e) in [GOOD_ERROR, 0.4, 0.6, 0.95].into_iter().enumerate() {
-        runs.push(run("alpha", paper, k as u64, e, Status::Ok));
+    for k in 0..7u64 {
+        let e = 0.2 + 0.1 * k as f64;
+        runs.push(run("alpha", [-1, -1, -1], k, e, Status::Ok));
+        runs.push(run("beta", [-1, -1, -1], k, 3.0 * e + 1.0, Status::Ok));
+        runs.push(run("gamma", [-1, -1, -1], k, e + 1e-9, Status::Ok));
+        runs.push(run("alpha", [1, -1, -1], k, 0.05, Status::Flipped));
+        runs.push(run(
+            "beta",
+            [1, -1, -1],
+            k,
+            0.1 + 0.1 * k as f64,
+            Status::Ok,
+        ));
+        runs.push(run(
+            "gamma",
+            [1, -1, -1],
+            k,
+            0.5 + 0.2 * k as f64,
+            Status::Ok,
+        ));
+        for solver in ["alpha", "beta", "gamma"] {
+            runs.push(run(solver, [1, 1, 1], k, 170.0, Status::Flipped));
+        }
     }
-    let beta = [
-        (1.2, Status::Ok),
-        (0.8, Status::Ok),
-        (0.2, Status::Flipped),
-        (5.0, Status::Unassembled),
-    ];
-    for (k, (e, s)) in beta.into_iter().enumerate() {
-        runs.push(run("beta", paper, k as u64, e, s));
-    }
-    for k in 0..4 {
-        runs.push(run("gamma", paper, k, 0.5, Status::Ok));
-    }
-    runs.push(run("alpha", other, 0, 0.7, Status::Ok));
-    runs.push(run("beta", other, 0, 0.7, Status::Ok));
-    write_folder(dir, MANIFEST, runs);
+    let manifest = MANIFEST
+        .replace("replicates = 4", "replicates = 7")
+        .replace(
+            "[[-1, -1, -1], [1, -1, -1]]",
+            "[[-1, -1, -1], [1, -1, -1], [1, 1, 1]]",
+        );
+    write_folder(dir, &manifest, runs);
 }
 
 /// The markdown table row that starts with `| first | second |`.
-fn row<'a>(summary: &'a str, first: &str, second: &str) -> Vec<&'a str> {
-    let prefix = format!("| {first} | {second} |");
-    let line = summary
+fn row<'a>(text: &'a str, first: &str, second: &str) -> Vec<&'a str> {
+    let prefix = format!("| {first} | {second}");
+    let line = text
         .lines()
         .find(|l| l.starts_with(&prefix))
-        .unwrap_or_else(|| panic!("no row {prefix} in\n{summary}"));
+        .unwrap_or_else(|| panic!("no row {prefix} in\n{text}"));
     line.trim_matches('|').split(" | ").map(str::trim).collect()
 }
 
+/// The CSV line of `file` in `dir` that starts with `prefix`.
+fn csv_line(dir: &Path, file: &str, prefix: &str) -> String {
+    let text = fs::read_to_string(dir.join(file)).unwrap();
+    text.lines()
+        .find(|l| l.starts_with(prefix))
+        .unwrap_or_else(|| panic!("no line {prefix} in\n{text}"))
+        .to_string()
+}
+
+/// The part of a text after `marker` (up to the next `### `).
+fn section<'a>(text: &'a str, marker: &str) -> &'a str {
+    let after = text.split(marker).nth(1).expect(marker);
+    after.split("\n### ").next().unwrap()
+}
+
 #[test]
-fn summary_holds_the_expected_numbers_and_names_its_methods() {
+fn the_headline_gives_the_known_answer_of_a_hand_made_folder() {
     let tmp = tempfile::tempdir().unwrap();
     handmade(tmp.path());
     let files = report(tmp.path()).unwrap();
     let md = fs::read_to_string(tmp.path().join("summary.md")).unwrap();
+    assert!(md.contains("\n## Headline\n"));
+    assert!(md.find("## Headline") < md.find("## Appendix"));
+    // (-1,-1,-1): alpha best (median 0.5 over 7 ok), gamma tied with it.
+    let first = row(&md, "(-1, -1, -1)", "alpha");
+    assert!(first[1].starts_with("alpha 0.5000 ["), "{first:?}");
+    assert!(first[1].ends_with("(7/7 ok)"), "{first:?}");
+    assert_eq!(
+        first[2],
+        "7/7 ≤ 0.9°, 4/7 ≤ 0.5°, 0/7 ≤ 0.1°, 0/7 ≤ best 0.100°"
+    );
+    assert!(first[3].starts_with("gamma 0.5000 ["), "{first:?}");
+    assert!(!first[3].contains("beta"));
+    // (1,-1,-1): beta best (median 0.4), nobody else qualifies.
+    let second = row(&md, "(1, -1, -1)", "beta");
+    assert!(second[1].starts_with("beta 0.4000 ["), "{second:?}");
+    assert_eq!(second[3], "none");
+    let third = row(&md, "(1, 1, 1)", "—");
+    assert_eq!(third[1], "— (no solver has an ok run)");
+    // Ranking over (-1,-1,-1) and (1,-1,-1): ranks alpha 1.5, 3; beta 3, 1; gamma 1.5, 2.
+    // Friedman: R = 4.5, 4, 3.5; Q = (0.5 * 48.5 - 24) / (1 - 6/48) = 0.2857; p = exp(-Q/2).
+    assert!(md.contains("Ranking across 2 configuration(s)"), "{md}");
+    assert!(md.contains("Best mean rank: gamma (1.75)"), "{md}");
+    assert!(md.contains("Q = 0.2857, df = 2, p = 0.867"), "{md}");
+    assert_eq!(
+        row(&md, "alpha", "2.25"),
+        ["alpha", "2.25", "1", "1", "0", "4"]
+    );
+    assert_eq!(
+        row(&md, "beta", "2.00"),
+        ["beta", "2.00", "1", "0", "2", "3"]
+    );
+    assert_eq!(
+        row(&md, "gamma", "1.75"),
+        ["gamma", "1.75", "1", "1", "1", "3"]
+    );
+    // Appendix: error statistics over ok runs only, the flipped runs counted.
+    let b = section(&md, "### Configuration t = (1, -1, -1)");
+    assert_eq!(
+        row(b, "alpha", "7"),
+        [
+            "alpha", "7", "0", "7", "0", "2.500e-6", "0", "2.500e-6", "2.500e-6"
+        ]
+    );
+    assert_eq!(
+        row(b, "alpha", "0/7"),
+        ["alpha", "0/7", "NaN", "—", "NaN", "NaN", "NaN"]
+    );
+    // Verdicts and tests.
+    let a = section(&md, "### Configuration t = (-1, -1, -1)");
+    assert_eq!(
+        row(a, "alpha", "beta")[2..],
+        ["7/7", "7/7", "0.5000", "2.500", "a_better"]
+    );
+    assert_eq!(
+        row(a, "alpha", "gamma")[2..],
+        ["7/7", "7/7", "0.5000", "0.5000", "no_difference"]
+    );
+    // Tied pairs are dropped: no untied pair, p = 1; HL 0; A12 0.5.
+    assert_eq!(
+        row(a, "alpha", "gamma | Wilcoxon")[2..],
+        [
+            "Wilcoxon",
+            "0",
+            "0",
+            "1.00",
+            "1.00",
+            "0",
+            "0.500 (negligible)"
+        ]
+    );
+    // V = 0 of 7 untied pairs: exact p = 2/128; Holm 3 * 0.015625.
+    assert_eq!(
+        row(a, "alpha", "beta | Wilcoxon")[2..],
+        [
+            "Wilcoxon",
+            "7",
+            "0",
+            "0.0156",
+            "0.0469",
+            "-2.00",
+            "1.00 (large)"
+        ]
+    );
+    assert_eq!(row(b, "alpha", "beta")[6], "not_comparable");
+    assert_eq!(row(b, "alpha", "beta | —")[2..7], ["—", "—", "—", "—", "—"]);
+    // ERT at F targets: the best F here is 4e-5 (alpha, error 0.2); three decades above, rounded
+    // up to the grid, is 10^(-11/8) = 0.0422, which every run reaches at evaluation 10.
+    assert!(a.contains("ERT F ≤ 0.0422"), "{a}");
+    // At 4.22e-4 (one decade above the best): errors 0.2 and 0.3 reach it at 10 (F = 4 f^2/1000),
+    // 0.4 to 0.6 at 100, 0.7 and 0.8 never: ERT = (2 * 10 + 3 * 100 + 2 * 1000) / 5 = 464.
+    assert_eq!(
+        row(a, "alpha", "10.0 (7/7)")[1..],
+        ["10.0 (7/7)", "10.0 (7/7)", "464 (5/7)", "6100 (1/7)"]
+    );
+    // Fixed budgets: at the end (1000), the median error of the ok designs.
+    assert_eq!(row(a, "alpha", "0.5000 (7/7)"), ["alpha", "0.5000 (7/7)"]);
+    assert_eq!(row(b, "alpha", "NaN (0/7)"), ["alpha", "NaN (0/7)"]);
+    // Methods line names the rules.
+    assert!(md.contains("Scores within 1.00e-6 degrees tie"), "{md}");
+    assert!(md.contains("fewer than 50 nonzero differences"));
+    assert!(md.contains("not_comparable"));
+    // The LaTeX tables fit a page: at most nine columns.
     let tex = fs::read_to_string(tmp.path().join("summary.tex")).unwrap();
-    for text in [&md, &tex] {
-        assert!(text.contains("Wilcoxon signed-rank"));
-        assert!(text.contains("Mann–Whitney U") || text.contains("Mann--Whitney U"));
-        assert!(text.contains("Holm"));
-        assert!(text.contains("A12"));
+    for line in tex.lines().filter(|l| l.starts_with("\\begin{tabular}")) {
+        assert!(line.matches(['l', 'r']).count() <= 9 + 6, "{line}");
+        let spec = line
+            .trim_start_matches("\\begin{tabular}{")
+            .trim_end_matches('}');
+        assert!(spec.len() <= 9, "{line}");
     }
-    assert!(tex.contains("\\toprule") && tex.contains("\\bottomrule"));
-    // Order statistics of alpha on (-1,-1,-1): errors 0.368, 0.4, 0.6, 0.95; median 0.5,
-    // type-7 quartiles 0.392 and 0.6875 (IQR 0.295).
-    let alpha = row(&md, "alpha", "4");
-    assert_eq!(&alpha[2..5], ["4", "0", "0"]);
-    assert_eq!(alpha[9], "0.5000");
-    assert_eq!(alpha[11], "0.295");
-    assert_eq!(alpha[12], "0.3682");
-    assert_eq!(alpha[13], "0.9500");
-    let beta = row(&md, "beta", "4");
-    assert_eq!(&beta[2..5], ["2", "1", "1"]);
-    // Successes and ERT: targets 0.9, 0.5, 0.1 and the best error 0.368 (see `trace`).
-    // alpha at 0.9: hits at 10, 10, 100 and one failure: ERT (10 + 10 + 100 + 1000) / 3 = 373;
-    // at 0.5: (100 + 100 + 1000 + 1000) / 2 = 1100; at 0.1: none; at best: (100 + 3000) / 1.
-    assert_eq!(
-        row(&md, "alpha", "3/4"),
-        [
-            "alpha", "3/4", "2/4", "0/4", "1/4", "373", "1100", "∞", "3100"
-        ]
+    // Machine-readable statistics (SPEC §7 columns first).
+    assert!(files.contains(&tmp.path().join("stats.csv")));
+    let stats_csv = fs::read_to_string(tmp.path().join("stats.csv")).unwrap();
+    assert!(stats_csv.starts_with("t1,t2,t3,solver,runs,ok,median_err_deg,median_objective,"));
+    assert!(
+        csv_line(tmp.path(), "stats.csv", "-1,-1,-1,alpha,")
+            .starts_with("-1,-1,-1,alpha,7,7,0.5,0.00025,")
     );
-    // beta at 0.9: only replicate 1 (0.8, ok) succeeds, at 100; the flipped 0.2 never does.
-    assert_eq!(
-        row(&md, "beta", "1/4"),
-        ["beta", "1/4", "0/4", "0/4", "0/4", "3100", "∞", "∞", "∞"]
+    assert!(csv_line(tmp.path(), "stats.csv", "1,-1,-1,alpha,").starts_with("1,-1,-1,alpha,7,0,,"));
+    let comparisons = fs::read_to_string(tmp.path().join("comparisons.csv")).unwrap();
+    assert!(comparisons.starts_with("t1,t2,t3,a,b,pairs,p_holm,a12,verdict,"));
+    assert!(
+        csv_line(tmp.path(), "comparisons.csv", "-1,-1,-1,alpha,beta,")
+            .starts_with("-1,-1,-1,alpha,beta,7,0.046875,1.0,a_better,wilcoxon,0.015625,")
     );
-    assert_eq!(
-        row(&md, "gamma", "4/4"),
-        ["gamma", "4/4", "4/4", "0/4", "0/4", "100", "100", "∞", "∞"]
+    assert!(
+        csv_line(tmp.path(), "comparisons.csv", "-1,-1,-1,alpha,gamma,")
+            .starts_with("-1,-1,-1,alpha,gamma,7,1.0,0.5,no_difference,")
     );
-    // Pairwise on (-1,-1,-1), failed runs scored 1000 + error. alpha vs beta: all four paired
-    // differences negative, V = 0, exact p = 2/16 = 0.125; U = 1, asymptotic p = 0.0606 (scipy
-    // 1.17 mannwhitneyu, asymptotic, continuity); Holm over the three pairs: Wilcoxon
-    // [0.125, 1, 0.125] -> [0.375, 1, 0.375]; Mann–Whitney [0.0606, 1, 0.02107] ->
-    // [0.121, 1, 0.0632]. A12 = 15/16.
-    let ab = row(&md, "alpha", "beta");
-    assert_eq!(
-        &ab[6..],
-        [
-            "4", "0", "-1.64", "0.125", "0.375", "1", "0.0606", "0.121", "0.938", "large"
-        ]
+    assert!(
+        csv_line(tmp.path(), "comparisons.csv", "1,-1,-1,alpha,beta,")
+            .starts_with("1,-1,-1,alpha,beta,7,,0.0,not_comparable,,")
     );
-    // alpha vs gamma: |d| tied at 0.1, V = 5.5, z = 0 after continuity, p = 1; A12 = 0.5.
-    let ag = row(&md, "alpha", "gamma");
-    assert_eq!(
-        &ag[6..],
-        [
-            "4",
-            "5.5",
-            "0",
-            "1.00",
-            "1.00",
-            "8",
-            "1.00",
-            "1.00",
-            "0.500",
-            "negligible"
-        ]
-    );
-    // beta vs gamma: V = 1 + 2 + 3 + 4 = 10, U = 16, p = 0.02107 -> Holm 0.0632; A12 = 0.
-    let bg = row(&md, "beta", "gamma");
-    assert_eq!(
-        &bg[6..],
-        [
-            "4", "10", "1.64", "0.125", "0.375", "16", "0.0211", "0.0632", "0", "large"
-        ]
-    );
-    // (1,-1,-1): one tied pair: no nonzero difference, all ties: p = 1.
-    let tied = md
-        .split("## Configuration t = (1, -1, -1)")
-        .nth(1)
-        .expect("second configuration");
-    let pair = row(tied, "alpha", "beta");
-    assert_eq!(
-        &pair[6..],
-        [
-            "0",
-            "0",
-            "0",
-            "1.00",
-            "1.00",
-            "0.5",
-            "1.00",
-            "1.00",
-            "0.500",
-            "negligible"
-        ]
-    );
-    // Best design of (-1,-1,-1): alpha replicate 0, its error recomputed from the design.
-    let best = row(&md, "(-1, -1, -1)", "alpha");
-    assert_eq!(best[2], "0");
-    assert_eq!(best[10], "0.3682");
-    assert_eq!(best[16], "ok");
+    let line = csv_line(tmp.path(), "comparisons.csv", "1,-1,-1,beta,gamma,");
+    assert!(line.starts_with("1,-1,-1,beta,gamma,7,0.015625,"), "{line}");
+    assert!(line.contains(",a_better,wilcoxon,0.015625,"), "{line}");
     for name in [
         "convergence-m1m1m1.svg",
         "ecdf-m1m1m1.svg",
-        "convergence-p1m1m1.svg",
-        "ecdf-p1m1m1.svg",
         "error.svg",
-        "delta.svg",
         "linkage.svg",
     ] {
         let path = tmp.path().join("figures").join(name);
         assert!(files.contains(&path), "{name} not reported");
-        let svg = fs::read_to_string(&path).unwrap();
-        assert!(svg.starts_with("<svg") && svg.contains("<text"), "{name}");
     }
+}
+
+#[test]
+fn differences_within_the_resolution_tie_and_a_zero_resolution_tests_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("h");
+    handmade(&dir);
+    // gamma = alpha + 1e-9 deg: a tie at 1e-6 (above), a clear difference at resolution 0.
+    let exact = ReportSettings {
+        error_resolution_deg: 0.0,
+        objective_resolution: 0.0,
+    };
+    let out = tmp.path().join("exact");
+    report_many(std::slice::from_ref(&dir), &out, Some(exact)).unwrap();
+    // The 1e-9 differences are tested (floating-point noise gives them ties of their own, so the
+    // normal approximation), and alpha is declared better.
+    let line = csv_line(&out, "comparisons.csv", "-1,-1,-1,alpha,gamma,");
+    assert!(
+        line.starts_with("-1,-1,-1,alpha,gamma,7,0.046875,"),
+        "{line}"
+    );
+    assert!(line.contains(",a_better,wilcoxon,"), "{line}");
+    // The manifest's [report] table sets the same.
+    let manifest = fs::read_to_string(dir.join("manifest.toml")).unwrap()
+        + "\n[report]\nerror_resolution_deg = 0.0\n";
+    fs::write(dir.join("manifest.toml"), manifest).unwrap();
+    report(&dir).unwrap();
+    assert!(csv_line(&dir, "comparisons.csv", "-1,-1,-1,alpha,gamma,").contains(",a_better,"));
+    let bad =
+        fs::read_to_string(dir.join("manifest.toml")).unwrap() + "objective_resolution = -1.0\n";
+    fs::write(dir.join("manifest.toml"), bad).unwrap();
+    let error = report(&dir).unwrap_err();
+    assert!(error.contains("report.objective_resolution"), "{error}");
+}
+
+#[test]
+fn compare_within_and_across_folders() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = tmp.path().join("base");
+    handmade(&base);
+    let text = compare(
+        std::slice::from_ref(&base),
+        Some(("alpha".into(), "beta".into())),
+        None,
+    )
+    .unwrap();
+    // Holm across the two configurations where both have an ok run: only (-1,-1,-1).
+    assert!(
+        text.contains("Wilcoxon p 0.0156 (Holm 0.0156, 7 untied pairs)"),
+        "{text}"
+    );
+    assert!(text.contains("a_better: alpha better than beta"), "{text}");
+    assert!(
+        text.contains("not_comparable: no ok run of alpha\n"),
+        "{text}"
+    );
+    assert!(
+        text.contains("not_comparable: no ok run of alpha nor beta"),
+        "{text}"
+    );
+    // Direction and p from one test: reversing the order reverses the verdict only.
+    let reverse = compare(
+        std::slice::from_ref(&base),
+        Some(("beta".into(), "alpha".into())),
+        None,
+    )
+    .unwrap();
+    assert!(
+        reverse.contains("b_better: alpha better than beta"),
+        "{reverse}"
+    );
+
+    // A new solver in its own folder, same problem and master seed: paired.
+    let new = tmp.path().join("new");
+    let manifest = MANIFEST
+        .replace("replicates = 4", "replicates = 7")
+        .replace("[[-1, -1, -1], [1, -1, -1]]", "[[-1, -1, -1]]")
+        .replace("name = \"handmade\"", "name = \"new\"");
+    let mut runs = Vec::new();
+    for k in 0..7u64 {
+        runs.push(run(
+            "delta",
+            [-1, -1, -1],
+            k,
+            0.1 + 0.05 * k as f64,
+            Status::Ok,
+        ));
+    }
+    write_folder(&new, &manifest, runs.clone());
+    let dirs = [new.clone(), base.clone()];
+    let text = compare(&dirs, Some(("delta".into(), "alpha".into())), None).unwrap();
+    assert!(text.contains("paired, 7 pairs"), "{text}");
+    assert!(text.contains("a_better: delta better than alpha"), "{text}");
+    // Another master seed: the seeds differ, so the test is unpaired.
+    let other = tmp.path().join("other");
+    for r in &mut runs {
+        r.seed += 1000;
+    }
+    write_folder(&other, &manifest.replace("seed = 1", "seed = 5"), runs);
+    let text = compare(
+        &[other.clone(), base.clone()],
+        Some(("delta".into(), "alpha".into())),
+        None,
+    )
+    .unwrap();
+    assert!(text.contains("unpaired: replicate seeds differ"), "{text}");
+    assert!(text.contains("Mann–Whitney p"), "{text}");
+    // A report over both folders: the new solver beside the baselines.
+    let combined = tmp.path().join("combined");
+    report_many(&[base.clone(), new.clone()], &combined, None).unwrap();
+    let md = fs::read_to_string(combined.join("summary.md")).unwrap();
+    assert!(md.contains("Combined from 2 results folders"), "{md}");
+    assert!(
+        row(&md, "(-1, -1, -1)", "delta")[1].starts_with("delta 0.2500"),
+        "{md}"
+    );
+
+    // A different problem is refused, naming the field; through the binary, exit status 2.
+    let budget = tmp.path().join("budget");
+    let runs = vec![run("delta", [-1, -1, -1], 0, 0.3, Status::Ok)];
+    write_folder(
+        &budget,
+        &manifest.replace("budget = 1000", "budget = 2000"),
+        runs,
+    );
+    let error = compare(
+        &[base.clone(), budget.clone()],
+        Some(("alpha".into(), "delta".into())),
+        None,
+    )
+    .unwrap_err();
+    assert!(error.contains("field `budget` is 2000 but 1000"), "{error}");
+    let error = report_many(&[base.clone(), budget.clone()], &combined, None).unwrap_err();
+    assert!(error.contains("field `budget`"), "{error}");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_steerbench"))
+        .args(["compare"])
+        .arg(&base)
+        .arg(&budget)
+        .args(["--solvers", "alpha,delta"])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("field `budget`") && stderr.lines().count() == 1,
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -288,43 +548,21 @@ fn regeneration_is_byte_identical_and_independent_of_the_folder() {
     let a = read_all(&first);
     let b = read_all(&first);
     let c = read_all(&second);
-    assert_eq!(a.len(), 9);
     assert_eq!(a, b);
     assert_eq!(a, c);
 }
 
 #[test]
-fn compare_gives_medians_tests_and_a_verdict() {
+fn a_folder_without_anytime_data_is_refused_as_older() {
     let tmp = tempfile::tempdir().unwrap();
     handmade(tmp.path());
-    let text = compare(tmp.path(), "alpha", "beta").unwrap();
-    assert!(text.contains("t = (-1, -1, -1)") && text.contains("t = (1, -1, -1)"));
-    // Holm across the two configurations: Wilcoxon 0.125 and 1 -> 0.25 and 1.
+    fs::remove_file(tmp.path().join("anytime.csv")).unwrap();
+    let error = report(tmp.path()).unwrap_err();
     assert!(
-        text.contains("Wilcoxon p 0.125 (Holm 0.250, 4 pairs)"),
-        "{text}"
+        error.contains("anytime.csv") && error.contains("older steerbench"),
+        "{error}"
     );
-    assert!(text.contains("A12 0.938 (large)"), "{text}");
-    assert!(text.contains("no significant difference"), "{text}");
-    assert!(compare(tmp.path(), "alpha", "delta").is_err());
-
-    // Seven replicates where alpha is always better by distinct margins: exact p = 2/128.
-    let clear = tmp.path().join("clear");
-    let manifest = MANIFEST
-        .replace("replicates = 4", "replicates = 7")
-        .replace("[[-1, -1, -1], [1, -1, -1]]", "[[-1, -1, -1]]");
-    let mut runs = Vec::new();
-    for k in 0..7 {
-        let e = 0.2 + 0.1 * k as f64;
-        runs.push(run("alpha", [-1, -1, -1], k, e, Status::Ok));
-        runs.push(run("beta", [-1, -1, -1], k, 3.0 * e + 1.0, Status::Ok));
-    }
-    write_folder(&clear, &manifest, runs);
-    let text = compare(&clear, "alpha", "beta").unwrap();
-    assert!(text.contains("Wilcoxon p 0.0156"), "{text}");
-    assert!(text.contains("alpha better than beta"), "{text}");
-    let reverse = compare(&clear, "beta", "alpha").unwrap();
-    assert!(reverse.contains("alpha better than beta"), "{reverse}");
+    assert!(!tmp.path().join("summary.md").exists());
 }
 
 #[test]
@@ -343,19 +581,14 @@ fn degenerate_folders_still_report() {
     r.e = 0.0;
     r.beta = 270.0;
     write_folder(&lonely, &manifest, vec![r]);
-    let files = report(&lonely).unwrap();
-    assert_eq!(files.len(), 7);
+    report(&lonely).unwrap();
     let md = fs::read_to_string(lonely.join("summary.md")).unwrap();
-    assert!(
-        md.contains("| alpha | 0/1 | 0/1 | 0/1 | ∞ | ∞ | ∞ |"),
-        "{md}"
-    );
+    assert!(md.contains("| alpha | 0/1 | 0/1 | 0/1 |\n"), "{md}");
     assert!(md.contains("(none)"));
     // No runs at all.
     let empty = tmp.path().join("empty");
     write_folder(&empty, MANIFEST, Vec::new());
-    let files = report(&empty).unwrap();
-    assert_eq!(files.len(), 2);
+    report(&empty).unwrap();
     assert!(
         fs::read_to_string(empty.join("summary.md"))
             .unwrap()

@@ -1,6 +1,7 @@
 //! The report's statistics against textbook and scipy values (scipy 1.17.1: `wilcoxon`,
 //! `mannwhitneyu`, `special.erfc`, `numpy.quantile`).
 
+use steerbench::report::stats;
 use steerbench::report::stats::{
     Attempt, Summary, a12_lower_better, a12_magnitude, bootstrap_median_ci,
     bootstrap_median_ci_with, ecdf_at, erfc, ert, holm, mann_whitney_u, median, quantile_sorted,
@@ -219,4 +220,111 @@ fn ert_on_a_hand_made_table() {
     assert_eq!(ecdf_at(&hits, 99.0), 0.0);
     assert_eq!(ecdf_at(&hits, 100.0), 0.25);
     assert_eq!(ecdf_at(&hits, 1e6), 0.5);
+}
+
+/// Differences with distinct magnitudes `1..=n`, negative where `i % 3 == 0` (as in
+/// `scripts/stats_reference.py`).
+fn signed_sequence(n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| if i % 3 == 0 { -1.0 } else { 1.0 } * (i + 1) as f64)
+        .collect()
+}
+
+#[test]
+fn wilcoxon_switches_from_exact_to_normal_at_n_50_as_r_does() {
+    // scipy: n = 49 exact p 0.06248542836759796 (normal 0.0628651420095019); n = 50 exact
+    // 0.03996834652842374, normal (continuity-corrected) 0.04070768613514751. R's wilcox.test uses
+    // the exact test for n < 50 only, so n = 50 reports the normal p.
+    assert_eq!(stats::WILCOXON_EXACT_BELOW_N, 50);
+    let zeros = vec![0.0; 49];
+    let w49 = stats::wilcoxon_signed_rank(&signed_sequence(49), &zeros).unwrap();
+    assert_eq!(w49.statistic, 425.0);
+    close(w49.p_exact.unwrap(), 0.06248542836759796, 1e-12);
+    close(w49.p_normal, 0.0628651420095019, 1e-12);
+    assert_eq!(w49.p, w49.p_exact.unwrap());
+    let zeros = vec![0.0; 50];
+    let w50 = stats::wilcoxon_signed_rank(&signed_sequence(50), &zeros).unwrap();
+    assert_eq!(w50.statistic, 425.0);
+    assert_eq!(w50.p_exact, None);
+    close(w50.p, 0.04070768613514751, 1e-12);
+    // The exact distribution itself is still right at n = 50.
+    close(
+        stats::signed_rank_exact_p(50, 425),
+        0.03996834652842374,
+        1e-12,
+    );
+}
+
+#[test]
+fn scores_within_the_resolution_tie() {
+    let resolution = stats::Resolution {
+        absolute: 1e-6,
+        relative: 0.0,
+    };
+    // Two solvers that reach the same optimum up to 1e-9 degrees: every pair ties, no test.
+    let a: Vec<f64> = (0..30).map(|i| 0.3 + 1e-9 * (i % 7) as f64).collect();
+    let b: Vec<f64> = (0..30).map(|i| 0.3 + 1e-9 * (i % 5) as f64).collect();
+    let exact = stats::wilcoxon_signed_rank(&a, &b).unwrap();
+    assert!(exact.n > 0, "without the resolution the noise is tested");
+    let w = stats::wilcoxon_signed_rank_at(&a, &b, resolution).unwrap();
+    assert_eq!((w.n, w.zeros, w.p), (0, 30, 1.0));
+    let (ra, rb) = (
+        stats::resolve(&[a.clone(), b.clone()].concat(), resolution)[..30].to_vec(),
+        stats::resolve(&[a.clone(), b.clone()].concat(), resolution)[30..].to_vec(),
+    );
+    assert_eq!(stats::a12_lower_better(&ra, &rb), Some(0.5));
+    assert_eq!(stats::mann_whitney_u(&ra, &rb).unwrap().p, 1.0);
+    // Single linkage: 0, 0.9e-6, 1.8e-6 are one class; 5e-6 is another; order does not matter.
+    let r = stats::resolve(&[1.8e-6, 5e-6, 0.0, 0.9e-6], resolution);
+    assert_eq!(r, vec![0.0, 5e-6, 0.0, 0.0]);
+    // Differences: ties become zero, tied magnitudes share a value and keep their sign.
+    let d =
+        stats::resolved_differences(&[1.0, 2.0, 3.0], &[1.0 + 1e-9, 1.5, 3.5 + 1e-9], resolution);
+    assert_eq!(d, vec![0.0, 0.5, -0.5]);
+    // Relative resolution, for F.
+    let f = stats::Resolution {
+        absolute: 0.0,
+        relative: 1e-9,
+    };
+    assert!(f.ties(1e-5, 1e-5 * (1.0 + 5e-10)));
+    assert!(!f.ties(1e-5, 1e-5 * (1.0 + 5e-9)));
+}
+
+#[test]
+fn friedman_chi_square_and_hodges_lehmann_match_scipy() {
+    let blocks = vec![
+        vec![1.0, 2.0, 3.0, 4.0],
+        vec![2.0, 1.0, 3.0, 4.0],
+        vec![1.0, 1.0, 2.0, 3.0],
+        vec![1.0, 3.0, 2.0, 4.0],
+        vec![2.0, 2.0, 2.0, 1.0],
+    ];
+    let f = stats::friedman(&blocks).unwrap();
+    close(f.statistic, 5.66666666666666, 1e-12);
+    close(f.p, 0.1290030614374363, 1e-12);
+    assert_eq!(f.df, 3);
+    // Rank sums 8.5, 10.5, 14, 17 over 5 blocks.
+    assert_eq!(f.mean_ranks, vec![1.7, 2.1, 2.8, 3.4]);
+    for (x, nu, p) in [
+        (3.0, 1, 0.08326451666355042),
+        (3.0, 2, 0.22313016014842982),
+        (7.5, 3, 0.0575584519726364),
+        (7.5, 4, 0.11170929281604328),
+        (12.0, 5, 0.03478778050624185),
+        (0.2, 7, 0.9999748437491691),
+    ] {
+        close(stats::chi_square_sf(x, nu), p, 1e-12);
+    }
+    close(
+        stats::hodges_lehmann(&[0.3, -1.2, 0.5, 2.0, -0.1, 0.7]),
+        0.4,
+        1e-15,
+    );
+    assert!(stats::friedman(&[vec![1.0]]).is_none());
+    assert_eq!(
+        stats::friedman(&[vec![1.0, 1.0], vec![2.0, 2.0]])
+            .unwrap()
+            .p,
+        1.0
+    );
 }

@@ -99,6 +99,25 @@ pub struct SolverEntry {
     pub span: Range<usize>,
 }
 
+/// `[report]`: how `steerbench report` and `compare` tell scores apart. Two scores within the
+/// resolution are ties (the rank tests drop or midrank them, `A12` counts them half).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReportSettings {
+    /// Absolute resolution of structural errors, degrees (`error_resolution_deg`, default 1e-6).
+    pub error_resolution_deg: f64,
+    /// Relative resolution of objective values `F` (`objective_resolution`, default 1e-9).
+    pub objective_resolution: f64,
+}
+
+impl Default for ReportSettings {
+    fn default() -> Self {
+        ReportSettings {
+            error_resolution_deg: 1e-6,
+            objective_resolution: 1e-9,
+        }
+    }
+}
+
 /// A validated experiment manifest.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Manifest {
@@ -126,6 +145,8 @@ pub struct Manifest {
     pub solver_tables: Vec<SolverEntry>,
     /// The solvers with their settings, in manifest order.
     pub solvers: Vec<SolverSpec>,
+    /// Report settings (`[report]`; defaults: [`ReportSettings::default`]).
+    pub report: ReportSettings,
     /// The manifest text as read, kept for provenance.
     pub source: String,
 }
@@ -154,6 +175,14 @@ struct RawManifest {
     objective: Option<RawObjective>,
     bounds: Option<RawBounds>,
     solver: Option<Vec<Spanned<toml::Table>>>,
+    report: Option<RawReport>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawReport {
+    error_resolution_deg: Option<Spanned<f64>>,
+    objective_resolution: Option<Spanned<f64>>,
 }
 
 /// A whole number, written as an integer or as a float with no fraction (`budget = 1e5`).
@@ -345,6 +374,7 @@ impl<'a> Context<'a> {
         let (objective, fixed) = self.objective(raw.objective, &bounds)?;
         let solver_tables = self.solvers(raw.solver.unwrap_or_default())?;
         let solvers = solvers::specs(self.path, self.source, &solver_tables)?;
+        let report = self.report(raw.report)?;
         Ok(Manifest {
             name,
             description: raw.description.unwrap_or_default(),
@@ -358,8 +388,42 @@ impl<'a> Context<'a> {
             bounds,
             solver_tables,
             solvers,
+            report,
             source: self.source.to_string(),
         })
+    }
+
+    /// `[report]`: each resolution finite and non-negative.
+    fn report(&self, raw: Option<RawReport>) -> Result<ReportSettings, ManifestError> {
+        let mut settings = ReportSettings::default();
+        let Some(raw) = raw else {
+            return Ok(settings);
+        };
+        for (value, field, slot) in [
+            (
+                &raw.error_resolution_deg,
+                "report.error_resolution_deg",
+                &mut settings.error_resolution_deg,
+            ),
+            (
+                &raw.objective_resolution,
+                "report.objective_resolution",
+                &mut settings.objective_resolution,
+            ),
+        ] {
+            if let Some(v) = value {
+                let x = *v.get_ref();
+                if !(x.is_finite() && x >= 0.0) {
+                    return Err(self.error(
+                        v.span(),
+                        field,
+                        format!("{x} must be a finite non-negative number"),
+                    ));
+                }
+                *slot = x;
+            }
+        }
+        Ok(settings)
     }
 
     /// An integer field with a default and a minimum.

@@ -1,13 +1,23 @@
-//! The reporting layer: a results folder (SPEC §6) in, tables and figures out.
+//! The reporting layer: one or more results folders (SPEC §6) in, tables, machine-readable
+//! statistics and figures out.
 //!
-//! The report reads only the folder — `manifest.toml` (the manifest as run), `runs.csv` and
-//! `trace.csv` — and never a run in memory, so `steerbench report DIR` can regenerate it at any
-//! time. The best designs are re-evaluated from their CSV variables with the manifest's vehicle and
+//! The report reads only the folders — `manifest.toml` (the manifest as run), `runs.csv`,
+//! `trace.csv` and `anytime.csv` — and never a run in memory, so `steerbench report DIR` can
+//! regenerate it at any time. Several folders are read as one experiment when they share the
+//! problem (vehicle, objective, bounds, budget; [`problem_difference`]); a solver label found in
+//! more than one of them is suffixed `@folder`.
+//!
+//! Module map: [`analysis`] computes every number, [`tables`] renders them as Markdown and LaTeX,
+//! [`machine`] writes `stats.csv` and `comparisons.csv`, [`compare`] is `steerbench compare`,
+//! [`figures`] draws the SVGs, [`stats`] holds the statistical procedures. The best designs are re-evaluated from their CSV variables with the manifest's vehicle and
 //! objective settings. The output is byte-identical between calls: groups are ordered by the
 //! manifest (then by name), numbers are printed with fixed significant digits, and the bootstrap
 //! is seeded.
 
+pub mod analysis;
+pub mod compare;
 pub mod figures;
+pub mod machine;
 pub mod stats;
 pub mod tables;
 
@@ -15,36 +25,44 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use crate::experiment::manifest::{self, Manifest};
-use crate::experiment::records::{self, RunRecord, TraceRecord};
+use crate::experiment::manifest::{self, Manifest, ReportSettings};
+use crate::experiment::records::{self, AnytimeRecord, RunRecord, TraceRecord};
 use crate::model::{Configuration, Metrics, Objective, Status, metrics};
 
 /// The error targets (degrees of max structural error) at which success rates and ERT are
 /// reported, besides the best error found in the folder: the paper's 0.9 degrees, then 0.5 and 0.1.
 pub const ERROR_TARGETS_DEG: [f64; 3] = [0.9, 0.5, 0.1];
 
-/// Degrees added to the `max_err_deg` of a `flipped` or `unassembled` run in the rank tests and
-/// `A12`. A structural error never exceeds 180 degrees, so every failed run ranks as worse than
-/// every `ok` run, and failed runs still order among themselves by their error.
+/// The score of a `flipped` or `unassembled` run in the rank tests and `A12` (degrees). A
+/// structural error never exceeds 180 degrees, so every failed run ranks as worse than every `ok`
+/// run, and failed runs tie among themselves (their errors mean nothing).
 pub const FAILED_RUN_PENALTY_DEG: f64 = 1000.0;
 
 /// Significance level of the verdicts of [`compare`] (on Holm-adjusted p-values).
 pub const ALPHA: f64 = 0.05;
 
-/// A results folder, read.
+/// A results folder (or several sharing one problem), read.
 #[derive(Debug, Clone)]
 pub struct Results {
-    /// The folder.
+    /// The folder (for several, the output folder).
     pub dir: PathBuf,
-    /// `manifest.toml`, the manifest as run.
+    /// The folders read, in order.
+    pub sources: Vec<PathBuf>,
+    /// `manifest.toml` of the first folder (the problem is the same in all).
     pub manifest: Manifest,
-    /// `runs.csv`.
+    /// `runs.csv` of every folder; with several folders `run` is renumbered to stay unique.
     pub runs: Vec<RunRecord>,
     /// `trace.csv`.
     pub trace: Vec<TraceRecord>,
+    /// `anytime.csv`.
+    pub anytime: Vec<AnytimeRecord>,
+    /// Solver labels in order: each folder's manifest order, folder by folder.
+    pub solver_order: Vec<String>,
+    /// How scores are told apart (the first manifest's `[report]`, unless overridden).
+    pub settings: ReportSettings,
 }
 
-/// The runs of one solver on one configuration, in replicate order, with their hitting times.
+/// The runs of one solver on one configuration, in replicate order, with their anytime data.
 #[derive(Debug, Clone)]
 pub struct Group {
     /// Solver label.
@@ -53,6 +71,8 @@ pub struct Group {
     pub runs: Vec<RunRecord>,
     /// For each run, its trace rows sorted by evaluations.
     pub traces: Vec<Vec<TraceRecord>>,
+    /// For each run, its `anytime.csv` rows in file order.
+    pub anytime: Vec<Vec<AnytimeRecord>>,
 }
 
 /// All groups of one configuration, solvers in manifest order.
@@ -64,9 +84,16 @@ pub struct ConfigurationResults {
     pub groups: Vec<Group>,
 }
 
-impl Results {
-    /// Reads `manifest.toml`, `runs.csv` and `trace.csv` of `dir`.
-    pub fn load(dir: &Path) -> Result<Results, String> {
+/// One folder read, before folders are combined.
+struct Folder {
+    manifest: Manifest,
+    runs: Vec<RunRecord>,
+    trace: Vec<TraceRecord>,
+    anytime: Vec<AnytimeRecord>,
+}
+
+impl Folder {
+    fn load(dir: &Path) -> Result<Folder, String> {
         let manifest = manifest::load(&dir.join("manifest.toml")).map_err(|e| e.to_string())?;
         let runs: Vec<RunRecord> = records::read(&dir.join("runs.csv"))?;
         let trace_path = dir.join("trace.csv");
@@ -75,6 +102,15 @@ impl Results {
         } else {
             Vec::new()
         };
+        let anytime_path = dir.join("anytime.csv");
+        if !anytime_path.exists() {
+            return Err(format!(
+                "{}: missing; the folder comes from an older steerbench (before exact anytime \
+                 data) and must be rerun",
+                anytime_path.display()
+            ));
+        }
+        let anytime: Vec<AnytimeRecord> = records::read(&anytime_path)?;
         for run in &runs {
             configuration_of(run.t1, run.t2, run.t3).ok_or_else(|| {
                 format!(
@@ -87,16 +123,16 @@ impl Results {
                 )
             })?;
         }
-        Ok(Results {
-            dir: dir.to_path_buf(),
+        Ok(Folder {
             manifest,
             runs,
             trace,
+            anytime,
         })
     }
 
     /// Solver labels in manifest order, then any others found in `runs.csv` by name.
-    pub fn solvers(&self) -> Vec<String> {
+    fn solvers(&self) -> Vec<String> {
         let mut names: Vec<String> = Vec::new();
         for table in &self.manifest.solver_tables {
             if self.runs.iter().any(|r| r.solver == table.name) && !names.contains(&table.name) {
@@ -113,6 +149,170 @@ impl Results {
         extra.dedup();
         names.extend(extra);
         names
+    }
+}
+
+/// The first problem field (SPEC §7: vehicle, objective, bounds, budget) in which two manifests
+/// differ, with both values; `None` when they share the problem.
+pub fn problem_difference(a: &Manifest, b: &Manifest) -> Option<(String, String, String)> {
+    let (va, vb) = (&a.vehicle, &b.vehicle);
+    let (oa, ob) = (&a.objective, &b.objective);
+    let fields: [(&str, String, String); 12] = [
+        ("budget", a.budget.to_string(), b.budget.to_string()),
+        ("vehicle.track", va.track.to_string(), vb.track.to_string()),
+        (
+            "vehicle.wheelbase",
+            va.wheelbase.to_string(),
+            vb.wheelbase.to_string(),
+        ),
+        (
+            "vehicle.pivot",
+            format!("{:?}", va.pivot),
+            format!("{:?}", vb.pivot),
+        ),
+        (
+            "vehicle.pivot_y",
+            va.pivot_y.to_string(),
+            vb.pivot_y.to_string(),
+        ),
+        (
+            "vehicle.max_inner_deg",
+            va.max_inner_deg.to_string(),
+            vb.max_inner_deg.to_string(),
+        ),
+        (
+            "objective.precision_points",
+            oa.precision_points.to_string(),
+            ob.precision_points.to_string(),
+        ),
+        (
+            "objective.penalty",
+            oa.penalty.to_string(),
+            ob.penalty.to_string(),
+        ),
+        (
+            "objective.turns",
+            format!("{:?}", oa.turns),
+            format!("{:?}", ob.turns),
+        ),
+        (
+            "objective.sweep_points",
+            oa.sweep_points.to_string(),
+            ob.sweep_points.to_string(),
+        ),
+        (
+            "objective.fixed",
+            format!("{:?}", a.fixed),
+            format!("{:?}", b.fixed),
+        ),
+        (
+            "bounds",
+            format!("{:?}", a.bounds),
+            format!("{:?}", b.bounds),
+        ),
+    ];
+    if let Some((field, x, y)) = fields.into_iter().find(|(_, x, y)| x != y) {
+        return Some((field.to_string(), x, y));
+    }
+    // Any other objective or vehicle setting (the whole structs, for fields added later).
+    if a.objective != b.objective {
+        return Some(("objective".into(), format!("{oa:?}"), format!("{ob:?}")));
+    }
+    if a.vehicle != b.vehicle {
+        return Some(("vehicle".into(), format!("{va:?}"), format!("{vb:?}")));
+    }
+    None
+}
+
+impl Results {
+    /// Reads one results folder.
+    pub fn load(dir: &Path) -> Result<Results, String> {
+        Results::load_many(&[dir.to_path_buf()], dir)
+    }
+
+    /// Reads several results folders as one experiment written to `out`: they must share the
+    /// problem ([`problem_difference`]); a solver label that appears in more than one folder is
+    /// suffixed `@<folder name>` (or `@<position>` when the names collide too).
+    pub fn load_many(dirs: &[PathBuf], out: &Path) -> Result<Results, String> {
+        let folders: Vec<Folder> = dirs
+            .iter()
+            .map(|d| Folder::load(d))
+            .collect::<Result<_, _>>()?;
+        let Some(first) = folders.first() else {
+            return Err("no results folder given".into());
+        };
+        for (dir, folder) in dirs.iter().zip(&folders).skip(1) {
+            if let Some((field, x, y)) = problem_difference(&first.manifest, &folder.manifest) {
+                return Err(format!(
+                    "{}: field `{field}` is {y} but {x} in {}: folders must share the problem \
+                     (vehicle, objective, bounds, budget)",
+                    dir.join("manifest.toml").display(),
+                    dirs[0].join("manifest.toml").display()
+                ));
+            }
+        }
+        let labels: Vec<Vec<String>> = folders.iter().map(Folder::solvers).collect();
+        let names: Vec<String> = dirs
+            .iter()
+            .map(|d| {
+                d.file_name()
+                    .map_or_else(|| d.display().to_string(), |n| n.to_string_lossy().into())
+            })
+            .collect();
+        let mut results = Results {
+            dir: out.to_path_buf(),
+            sources: dirs.to_vec(),
+            manifest: first.manifest.clone(),
+            runs: Vec::new(),
+            trace: Vec::new(),
+            anytime: Vec::new(),
+            solver_order: Vec::new(),
+            settings: first.manifest.report,
+        };
+        let mut offset = 0;
+        for (i, folder) in folders.into_iter().enumerate() {
+            let rename = |label: &str| -> String {
+                let shared = labels
+                    .iter()
+                    .enumerate()
+                    .any(|(j, l)| j != i && l.iter().any(|x| x == label));
+                if !shared {
+                    label.to_string()
+                } else if names.iter().filter(|n| **n == names[i]).count() == 1 {
+                    format!("{label}@{}", names[i])
+                } else {
+                    format!("{label}@{}", i + 1)
+                }
+            };
+            let next = folder.runs.iter().map(|r| r.run + 1).max().unwrap_or(0);
+            results
+                .solver_order
+                .extend(labels[i].iter().map(|l| rename(l)));
+            results.runs.extend(folder.runs.into_iter().map(|mut r| {
+                r.solver = rename(&r.solver);
+                r.run += offset;
+                r
+            }));
+            results.trace.extend(folder.trace.into_iter().map(|mut r| {
+                r.solver = rename(&r.solver);
+                r.run += offset;
+                r
+            }));
+            results
+                .anytime
+                .extend(folder.anytime.into_iter().map(|mut r| {
+                    r.solver = rename(&r.solver);
+                    r.run += offset;
+                    r
+                }));
+            offset += next;
+        }
+        Ok(results)
+    }
+
+    /// Solver labels in order (see [`Results::solver_order`]).
+    pub fn solvers(&self) -> Vec<String> {
+        self.solver_order.clone()
     }
 
     /// Configurations with runs, in manifest order, then any others in the order of eq. 11.
@@ -137,17 +337,18 @@ impl Results {
         list
     }
 
-    /// The runs grouped by configuration and solver, each run with its trace.
+    /// The runs grouped by configuration and solver, each run with its trace and anytime rows.
     pub fn grouped(&self) -> Vec<ConfigurationResults> {
-        let mut traces: BTreeMap<(String, [i8; 3], u64), Vec<TraceRecord>> = BTreeMap::new();
+        let mut traces: BTreeMap<usize, Vec<TraceRecord>> = BTreeMap::new();
         for row in &self.trace {
-            traces
-                .entry((row.solver.clone(), [row.t1, row.t2, row.t3], row.replicate))
-                .or_default()
-                .push(row.clone());
+            traces.entry(row.run).or_default().push(row.clone());
         }
         for rows in traces.values_mut() {
             rows.sort_by_key(|r| r.evaluations);
+        }
+        let mut anytime: BTreeMap<usize, Vec<AnytimeRecord>> = BTreeMap::new();
+        for row in &self.anytime {
+            anytime.entry(row.run).or_default().push(row.clone());
         }
         let solvers = self.solvers();
         self.configurations()
@@ -171,17 +372,17 @@ impl Results {
                         runs.sort_by_key(|r| (r.replicate, r.seed, r.run));
                         let traces = runs
                             .iter()
-                            .map(|r| {
-                                traces
-                                    .get(&(r.solver.clone(), [r.t1, r.t2, r.t3], r.replicate))
-                                    .cloned()
-                                    .unwrap_or_default()
-                            })
+                            .map(|r| traces.get(&r.run).cloned().unwrap_or_default())
+                            .collect();
+                        let anytime = runs
+                            .iter()
+                            .map(|r| anytime.get(&r.run).cloned().unwrap_or_default())
                             .collect();
                         Some(Group {
                             solver: solver.clone(),
                             runs,
                             traces,
+                            anytime,
                         })
                     })
                     .collect();
@@ -268,24 +469,23 @@ pub fn configuration_slug(configuration: Configuration) -> String {
         .collect()
 }
 
-/// The score the rank tests and `A12` compare (lower is better): `max_err_deg` for an `ok` run,
-/// `FAILED_RUN_PENALTY_DEG + max_err_deg` for a `flipped` or `unassembled` one (a non-finite error
-/// counts as 180 degrees).
+/// The score the rank tests and `A12` compare (lower is better): `max_err_deg` for an `ok` run
+/// (a non-finite error counts as 180 degrees), [`FAILED_RUN_PENALTY_DEG`] for a `flipped` or
+/// `unassembled` one.
 pub fn score(run: &RunRecord) -> f64 {
-    let error = if run.max_err_deg.is_finite() {
+    if run.status != Status::Ok {
+        return FAILED_RUN_PENALTY_DEG;
+    }
+    if run.max_err_deg.is_finite() {
         run.max_err_deg
     } else {
         180.0
-    };
-    if run.status == Status::Ok {
-        error
-    } else {
-        FAILED_RUN_PENALTY_DEG + error
     }
 }
 
 /// Order of runs from best to worst: by [`score`], then objective, then solver, replicate and plan
-/// position, so that the best run is unique whatever the ties.
+/// position, so that the best run is unique whatever the ties. (Exact: which of two tied runs is
+/// shown as "the best design" is a choice, not a finding.)
 pub fn run_order(a: &RunRecord, b: &RunRecord) -> std::cmp::Ordering {
     score(a)
         .total_cmp(&score(b))
@@ -319,31 +519,61 @@ pub fn attempt(run: &RunRecord, trace: &[TraceRecord], target: f64) -> stats::At
     }
 }
 
-/// Writes the report of a results folder: `summary.md`, `summary.tex` and the SVG figures under
-/// `figures/`. Returns the files written, in a fixed order.
+/// Writes the report of a results folder into it: see [`write_report`].
 pub fn report(dir: &Path) -> Result<Vec<PathBuf>, String> {
-    let results = Results::load(dir)?;
+    write_report(&Results::load(dir)?, dir)
+}
+
+/// Reads `dirs` as one experiment ([`Results::load_many`]), with the resolutions overridden where
+/// given, and writes its report into `out`.
+pub fn report_many(
+    dirs: &[PathBuf],
+    out: &Path,
+    settings: Option<ReportSettings>,
+) -> Result<Vec<PathBuf>, String> {
+    let mut results = Results::load_many(dirs, out)?;
+    if let Some(s) = settings {
+        results.settings = s;
+    }
+    fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    write_report(&results, out)
+}
+
+/// Writes `summary.md`, `summary.tex`, `stats.csv`, `comparisons.csv` and the SVG figures under
+/// `figures/` into `dir`. Returns the files written, in a fixed order.
+pub fn write_report(results: &Results, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let results = results.clone();
     let mut written = Vec::new();
     let write = |path: PathBuf, text: &str, written: &mut Vec<PathBuf>| -> Result<(), String> {
         fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
         written.push(path);
         Ok(())
     };
-    let summary = tables::Summary::of(&results);
-    write(dir.join("summary.md"), &summary.markdown(), &mut written)?;
-    write(dir.join("summary.tex"), &summary.latex(), &mut written)?;
+    let summary = analysis::Summary::of(&results);
+    write(
+        dir.join("summary.md"),
+        &tables::markdown(&summary),
+        &mut written,
+    )?;
+    write(
+        dir.join("summary.tex"),
+        &tables::latex(&summary),
+        &mut written,
+    )?;
+    write(
+        dir.join("stats.csv"),
+        &machine::stats_csv(&summary)?,
+        &mut written,
+    )?;
+    write(
+        dir.join("comparisons.csv"),
+        &machine::comparisons_csv(&summary)?,
+        &mut written,
+    )?;
     let figures_dir = dir.join("figures");
     fs::create_dir_all(&figures_dir).map_err(|e| format!("{}: {e}", figures_dir.display()))?;
     for (name, svg) in figures::all(&results)? {
         write(figures_dir.join(name), &svg, &mut written)?;
     }
     Ok(written)
-}
-
-/// Compares two solvers of a results folder configuration by configuration: medians of the max
-/// error, Wilcoxon and Mann–Whitney p-values (each Holm-corrected across configurations), `A12`
-/// and a verdict. Returns the text to print.
-pub fn compare(dir: &Path, a: &str, b: &str) -> Result<String, String> {
-    let results = Results::load(dir)?;
-    tables::compare(&results, a, b)
 }

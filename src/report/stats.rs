@@ -1,5 +1,9 @@
 //! Hand-written statistics for comparing solvers: rank tests, Holm's correction, the
-//! Vargha–Delaney effect size, order statistics with a seeded bootstrap, and COCO's ERT.
+//! Vargha–Delaney effect size, the Hodges–Lehmann estimate, Friedman's test, order statistics
+//! with a seeded bootstrap, and COCO's ERT; and the tie rule at a stated resolution.
+//!
+//! (Hand-written rather than from `statrs`: that crate has the distributions but none of the rank
+//! tests, and the few closed forms needed here are short and checked against scipy.)
 //!
 //! Everything here is deterministic: no hashing, no OS randomness, ties broken by value or by
 //! input order. Each function states its formula and where it comes from, so that a reader can
@@ -14,10 +18,75 @@ pub const BOOTSTRAP_SEED: u64 = 2018;
 /// Bootstrap resamples for [`bootstrap_median_ci`].
 pub const BOOTSTRAP_RESAMPLES: usize = 10_000;
 
-/// Largest number of nonzero differences for which [`wilcoxon_signed_rank`] computes the exact
-/// null distribution (when there are no ties and no zero differences), as R's `wilcox.test` does
-/// below 50.
-pub const WILCOXON_EXACT_MAX_N: usize = 50;
+/// [`wilcoxon_signed_rank`] computes the exact null distribution for fewer than this many nonzero
+/// differences (when there are no ties and no zero differences): R's `wilcox.test` rule
+/// (`exact <- n < 50`). (scipy's `method = "auto"` still uses the exact one at `n = 50`.)
+pub const WILCOXON_EXACT_BELOW_N: usize = 50;
+
+/// The resolution at which two scores are told apart: `a` and `b` tie when
+/// `|a - b| <= absolute + relative * max(|a|, |b|)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Resolution {
+    /// Absolute part (in the unit of the scores).
+    pub absolute: f64,
+    /// Relative part.
+    pub relative: f64,
+}
+
+impl Resolution {
+    /// Exact comparison: only equal values tie.
+    pub const EXACT: Resolution = Resolution {
+        absolute: 0.0,
+        relative: 0.0,
+    };
+
+    /// True when `a` and `b` cannot be told apart.
+    pub fn ties(&self, a: f64, b: f64) -> bool {
+        a == b || (a - b).abs() <= self.absolute + self.relative * a.abs().max(b.abs())
+    }
+}
+
+/// `values` with every tie class replaced by its smallest member, so that the tests below, which
+/// tie equal values, tie values within `resolution`. A tie class is single-linkage: sorted, each
+/// value within the resolution of the one before it joins its class (so a class is separated from
+/// the next by a gap larger than the resolution, whatever the input order).
+pub fn resolve(values: &[f64], resolution: Resolution) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|&i, &j| values[i].total_cmp(&values[j]).then(i.cmp(&j)));
+    let mut out = values.to_vec();
+    let mut class = f64::NAN;
+    let mut previous = f64::NAN;
+    for &i in &order {
+        let v = values[i];
+        if previous.is_nan() || !resolution.ties(previous, v) {
+            class = v;
+        }
+        out[i] = class;
+        previous = v;
+    }
+    out
+}
+
+/// The paired differences `x_i - y_i` with those within `resolution` of zero (that is, `x_i` and
+/// `y_i` tie) set to zero and the magnitudes of the rest resolved (see [`resolve`]) at the
+/// absolute part of `resolution`, keeping their signs.
+pub fn resolved_differences(x: &[f64], y: &[f64], resolution: Resolution) -> Vec<f64> {
+    let d: Vec<f64> = x
+        .iter()
+        .zip(y)
+        .map(|(a, b)| if resolution.ties(*a, *b) { 0.0 } else { a - b })
+        .collect();
+    let magnitudes: Vec<f64> = d.iter().map(|v| v.abs()).collect();
+    let absolute = Resolution {
+        absolute: resolution.absolute,
+        relative: 0.0,
+    };
+    resolve(&magnitudes, absolute)
+        .into_iter()
+        .zip(&d)
+        .map(|(m, v)| if *v == 0.0 { 0.0 } else { m.copysign(*v) })
+        .collect()
+}
 
 /// The complementary error function `erfc(x) = 2/sqrt(pi) int_x^inf exp(-t^2) dt`, to about
 /// 1e-15 relative accuracy.
@@ -109,7 +178,7 @@ pub struct Wilcoxon {
     pub z: f64,
     /// Two-sided p-value of the normal approximation.
     pub p_normal: f64,
-    /// Two-sided exact p-value, when computed (no ties, no zeros, `n <=` [`WILCOXON_EXACT_MAX_N`]).
+    /// Two-sided exact p-value, when computed (no ties, no zeros, `n <` [`WILCOXON_EXACT_BELOW_N`]).
     pub p_exact: Option<f64>,
     /// The p-value reported: the exact one when available, else the normal one.
     pub p: f64,
@@ -123,7 +192,7 @@ pub struct Wilcoxon {
 /// `W+ = sum_{d_i > 0} r_i`. Under H0, `E[W+] = n(n+1)/4` and, with ties,
 /// `Var[W+] = n(n+1)(2n+1)/24 - sum_g (t_g^3 - t_g)/48`.
 /// `z = (W+ - E - 0.5 sgn(W+ - E)) / sqrt(Var)` (continuity correction, never past 0), and
-/// `p = 2 Q(|z|)`. When there are no ties and no zeros and `n <= 50` the exact null distribution of
+/// `p = 2 Q(|z|)`. When there are no ties and no zeros and `n < 50` the exact null distribution of
 /// `W+` (every sign pattern equally likely; counted by dynamic programming over subsets of
 /// `1..=n`) gives `p = min(1, 2 min(P(W+ <= w), P(W+ >= w)))`, which is reported instead.
 ///
@@ -133,6 +202,24 @@ pub fn wilcoxon_signed_rank(x: &[f64], y: &[f64]) -> Option<Wilcoxon> {
         return None;
     }
     let differences: Vec<f64> = x.iter().zip(y).map(|(a, b)| a - b).collect();
+    wilcoxon_of_differences(&differences)
+}
+
+/// [`wilcoxon_signed_rank`] with scores compared at `resolution`: pairs that tie are zero
+/// differences (dropped), and differences whose magnitudes tie get midranks
+/// ([`resolved_differences`]).
+pub fn wilcoxon_signed_rank_at(x: &[f64], y: &[f64], resolution: Resolution) -> Option<Wilcoxon> {
+    if x.len() != y.len() || x.is_empty() {
+        return None;
+    }
+    wilcoxon_of_differences(&resolved_differences(x, y, resolution))
+}
+
+/// The signed-rank test of the differences `d_i` (see [`wilcoxon_signed_rank`]).
+pub fn wilcoxon_of_differences(differences: &[f64]) -> Option<Wilcoxon> {
+    if differences.is_empty() {
+        return None;
+    }
     let nonzero: Vec<f64> = differences.iter().copied().filter(|d| *d != 0.0).collect();
     let zeros = differences.len() - nonzero.len();
     let n = nonzero.len();
@@ -153,7 +240,7 @@ pub fn wilcoxon_signed_rank(x: &[f64], y: &[f64]) -> Option<Wilcoxon> {
     let variance = nf * (nf + 1.0) * (2.0 * nf + 1.0) / 24.0 - ties / 48.0;
     let z = continuity_z(w_plus, mean, variance);
     let p_normal = if variance > 0.0 { two_sided(z) } else { 1.0 };
-    let p_exact = (ties == 0.0 && zeros == 0 && n > 0 && n <= WILCOXON_EXACT_MAX_N)
+    let p_exact = (ties == 0.0 && zeros == 0 && n > 0 && n < WILCOXON_EXACT_BELOW_N)
         .then(|| signed_rank_exact_p(n, w_plus.round() as usize));
     Some(Wilcoxon {
         w_plus,
@@ -295,6 +382,103 @@ pub fn a12_lower_better(x: &[f64], y: &[f64]) -> Option<f64> {
         }
     }
     Some(wins / (x.len() * y.len()) as f64)
+}
+
+/// The Hodges–Lehmann estimate of the location of paired differences (Hollander & Wolfe §3.2):
+/// the median of the `n(n+1)/2` Walsh averages `(d_i + d_j) / 2`, `i <= j`. The estimate that goes
+/// with the signed-rank test: negative when `x` tends to be lower. `NaN` when empty.
+pub fn hodges_lehmann(differences: &[f64]) -> f64 {
+    let mut walsh = Vec::with_capacity(differences.len() * (differences.len() + 1) / 2);
+    for (i, a) in differences.iter().enumerate() {
+        for b in &differences[i..] {
+            walsh.push(0.5 * (a + b));
+        }
+    }
+    median(&walsh)
+}
+
+/// The result of [`friedman`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Friedman {
+    /// Mean rank of each treatment over the blocks (1 = best = lowest value).
+    pub mean_ranks: Vec<f64>,
+    /// The tie-corrected statistic `Q`.
+    pub statistic: f64,
+    /// Degrees of freedom `k - 1`.
+    pub df: usize,
+    /// Upper tail of the chi-square distribution at `Q`.
+    pub p: f64,
+}
+
+/// Friedman's rank test of `k` treatments over `n` blocks (Friedman 1937; Hollander & Wolfe §7.1;
+/// scipy's `friedmanchisquare`): within each block the values get midranks `r_ij`;
+/// `R_j = sum_i r_ij`; `Q = (12 / (n k (k+1)) sum_j R_j^2 - 3 n (k+1)) / C` with the tie correction
+/// `C = 1 - sum_groups (t^3 - t) / (n (k^3 - k))`; `p = P(chi2_{k-1} >= Q)`. `None` unless every
+/// block has the same `k >= 2` values and `n >= 1`; `p = 1` when every block is one tie.
+pub fn friedman(blocks: &[Vec<f64>]) -> Option<Friedman> {
+    let k = blocks.first()?.len();
+    if k < 2 || blocks.iter().any(|b| b.len() != k) {
+        return None;
+    }
+    let n = blocks.len() as f64;
+    let kf = k as f64;
+    let mut sums = vec![0.0; k];
+    let mut ties = 0.0;
+    for block in blocks {
+        let (ranks, t) = midranks(block);
+        ties += t;
+        for (s, r) in sums.iter_mut().zip(ranks) {
+            *s += r;
+        }
+    }
+    let correction = 1.0 - ties / (n * (kf * kf * kf - kf));
+    let raw = 12.0 / (n * kf * (kf + 1.0)) * sums.iter().map(|r| r * r).sum::<f64>()
+        - 3.0 * n * (kf + 1.0);
+    let (statistic, p) = if correction > 1e-12 {
+        let q = (raw / correction).max(0.0);
+        (q, chi_square_sf(q, k - 1))
+    } else {
+        (0.0, 1.0)
+    };
+    Some(Friedman {
+        mean_ranks: sums.iter().map(|s| s / n).collect(),
+        statistic,
+        df: k - 1,
+        p,
+    })
+}
+
+/// Upper tail `P(chi2_nu >= x)` of the chi-square distribution, in closed form (A&S 26.4.4–5):
+/// for even `nu = 2m`, `exp(-x/2) sum_{i<m} (x/2)^i / i!`; for odd `nu = 2m + 1`,
+/// `erfc(sqrt(x/2)) + exp(-x/2) sum_{i=1..m} (x/2)^(i - 1/2) / Gamma(i + 1/2)`.
+pub fn chi_square_sf(x: f64, nu: usize) -> f64 {
+    if x <= 0.0 {
+        return 1.0;
+    }
+    let h = x / 2.0;
+    let sum = if nu.is_multiple_of(2) {
+        let mut term = 1.0;
+        let mut sum = 0.0;
+        for i in 0..nu / 2 {
+            if i > 0 {
+                term *= h / i as f64;
+            }
+            sum += term;
+        }
+        (-h).exp() * sum
+    } else {
+        // term_i = h^(i - 1/2) / Gamma(i + 1/2); term_1 = sqrt(h) / (sqrt(pi) / 2).
+        let mut term = h.sqrt() / (0.5 * std::f64::consts::PI.sqrt());
+        let mut sum = 0.0;
+        for i in 1..=nu / 2 {
+            if i > 1 {
+                term *= h / (i as f64 - 0.5);
+            }
+            sum += term;
+        }
+        erfc(h.sqrt()) + (-h).exp() * sum
+    };
+    sum.clamp(0.0, 1.0)
 }
 
 /// Magnitude of an `A12` (Vargha & Delaney 2000), symmetric around 0.5: with

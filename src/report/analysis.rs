@@ -1,0 +1,664 @@
+//! Every number of the report, computed from the CSV: per solver and scenario (a configuration;
+//! the key can carry sweep values too) the counts, the order statistics of `F` (all runs) and of
+//! the max structural error (ok runs only, with the count beside), success rates at error targets,
+//! ERT at `F` targets and the error at fixed budgets (both from the exact `anytime.csv`); per pair
+//! the test, its Holm-adjusted p and a verdict; the headline; one ranking across scenarios.
+//!
+//! Rules, stated once here and in the summary's methods line:
+//! - Scores (lower is better) are the max structural error of an ok run and
+//!   [`FAILED_RUN_PENALTY_DEG`] for a failed one, compared at the error resolution: scores within
+//!   it tie ([`stats::resolve`]).
+//! - Two solvers are compared only when each has at least one ok run in the scenario; otherwise
+//!   the verdict is `not_comparable` and no test is run (nor counted in Holm's family).
+//! - Paired (every run of each has a run of the other with the same replicate and seed): the
+//!   Wilcoxon signed-rank test, its direction the Hodges–Lehmann estimate of `score(a) - score(b)`.
+//!   Unpaired: the Mann–Whitney U test, its direction `A12`. Holm within each scenario; verdicts at
+//!   [`ALPHA`].
+
+use std::collections::BTreeMap;
+
+use super::stats::{self, MannWhitney, Resolution, Wilcoxon};
+use super::{ALPHA, FAILED_RUN_PENALTY_DEG, Group, Results, score, succeeds};
+use crate::experiment::anytime;
+use crate::experiment::manifest::ReportSettings;
+use crate::experiment::records::{AnytimeRecord, RunRecord};
+use crate::model::{Configuration, Metrics, Status};
+
+/// Multiples of the best `F` of a scenario (rounded up to the `anytime` grid) at which ERT is
+/// reported: three decades above it, two, one, and the best itself.
+pub const F_TARGET_DECADES: [i32; 4] = [3, 2, 1, 0];
+
+/// What a row of the report is about: a configuration and, for a sweep, the swept values (dotted
+/// field, value as written); empty without a sweep.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Key {
+    /// The configuration.
+    pub configuration: Configuration,
+    /// Swept fields and their values.
+    pub sweep: Vec<(String, String)>,
+}
+
+/// The error resolution as a [`Resolution`].
+pub fn error_resolution(settings: &ReportSettings) -> Resolution {
+    Resolution {
+        absolute: settings.error_resolution_deg,
+        relative: 0.0,
+    }
+}
+
+/// The best-so-far design of a run at a fixed budget (from `anytime.csv`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BudgetCell {
+    /// Runs with a design by the budget.
+    pub runs: usize,
+    /// Of them, runs whose design was ok then.
+    pub ok: usize,
+    /// Median max error of those ok designs (`NaN` without one).
+    pub median_err: f64,
+}
+
+/// The statistics of one solver in one scenario.
+#[derive(Debug, Clone)]
+pub struct GroupStats {
+    /// Solver label.
+    pub solver: String,
+    /// Number of runs.
+    pub runs: usize,
+    /// Runs with status `ok`.
+    pub ok: usize,
+    /// Runs with status `flipped`.
+    pub flipped: usize,
+    /// Runs with status `unassembled`.
+    pub unassembled: usize,
+    /// Best objective `F` over all runs (what the solver minimizes, whatever the status).
+    pub objective: stats::Summary,
+    /// `max_err_deg` over the ok runs.
+    pub error: stats::Summary,
+    /// Bootstrap 95 % CI of the median `max_err_deg` of the ok runs.
+    pub error_ci: (f64, f64),
+    /// Successful runs (ok, error at most the target) at each error target.
+    pub successes: Vec<usize>,
+    /// ERT (evaluations) at each `F` target of the scenario.
+    pub ert: Vec<f64>,
+    /// Runs that reached each `F` target.
+    pub f_hits: Vec<usize>,
+    /// The error at each fixed budget of the summary.
+    pub at_budget: Vec<BudgetCell>,
+    /// Median score (see the module docs).
+    pub median_score: f64,
+}
+
+/// The verdict of a comparison (`comparisons.csv` spelling by [`Verdict::as_str`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// `a` has lower scores.
+    ABetter,
+    /// `b` has lower scores.
+    BBetter,
+    /// No significant difference at [`ALPHA`] after Holm.
+    NoDifference,
+    /// Either has no ok run: nothing was tested.
+    NotComparable,
+}
+
+impl Verdict {
+    /// The CSV spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::ABetter => "a_better",
+            Verdict::BBetter => "b_better",
+            Verdict::NoDifference => "no_difference",
+            Verdict::NotComparable => "not_comparable",
+        }
+    }
+}
+
+/// The test behind a comparison.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Test {
+    /// Paired runs: Wilcoxon signed-rank on the resolved differences.
+    Wilcoxon(Wilcoxon),
+    /// Unpaired runs: Mann–Whitney U on the resolved scores.
+    MannWhitney(MannWhitney),
+}
+
+impl Test {
+    /// Its two-sided p-value.
+    pub fn p(&self) -> f64 {
+        match self {
+            Test::Wilcoxon(w) => w.p,
+            Test::MannWhitney(m) => m.p,
+        }
+    }
+
+    /// Its name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Test::Wilcoxon(_) => "wilcoxon",
+            Test::MannWhitney(_) => "mann_whitney",
+        }
+    }
+}
+
+/// A comparison of two solvers in one scenario.
+#[derive(Debug, Clone)]
+pub struct Pairwise {
+    /// First solver.
+    pub a: String,
+    /// Second solver.
+    pub b: String,
+    /// Ok runs and all runs of `a`.
+    pub ok_a: (usize, usize),
+    /// Ok runs and all runs of `b`.
+    pub ok_b: (usize, usize),
+    /// Median max error of the ok runs of `a` (`NaN` without one).
+    pub median_a: f64,
+    /// Median max error of the ok runs of `b`.
+    pub median_b: f64,
+    /// True when the runs pair up by replicate and seed.
+    pub paired: bool,
+    /// Number of pairs (0 when unpaired).
+    pub pairs: usize,
+    /// The test, when comparable.
+    pub test: Option<Test>,
+    /// Holm-adjusted p of the test.
+    pub p_holm: Option<f64>,
+    /// Hodges–Lehmann estimate of `score(a) - score(b)` (paired only; degrees).
+    pub hodges_lehmann: Option<f64>,
+    /// `A12 = P(score(a) < score(b)) + 0.5 P(tie)`, on resolved scores.
+    pub a12: Option<f64>,
+    /// The verdict.
+    pub verdict: Verdict,
+}
+
+/// Ok runs and all runs of a group.
+fn ok_count(group: &Group) -> (usize, usize) {
+    let ok = group.runs.iter().filter(|r| r.status == Status::Ok).count();
+    (ok, group.runs.len())
+}
+
+/// Median max error over the ok runs of a group.
+fn ok_median(group: &Group) -> f64 {
+    stats::median(&ok_errors(&group.runs))
+}
+
+fn ok_errors(runs: &[RunRecord]) -> Vec<f64> {
+    runs.iter()
+        .filter(|r| r.status == Status::Ok)
+        .map(|r| r.max_err_deg)
+        .collect()
+}
+
+/// The scores of two groups paired by (replicate, seed), when every run of each has exactly one
+/// partner; `None` otherwise.
+fn paired_scores(a: &Group, b: &Group) -> Option<(Vec<f64>, Vec<f64>)> {
+    if a.runs.len() != b.runs.len() {
+        return None;
+    }
+    let mut x = Vec::new();
+    let mut y = Vec::new();
+    for run in &a.runs {
+        let mut partners = b
+            .runs
+            .iter()
+            .filter(|o| o.replicate == run.replicate && o.seed == run.seed);
+        let other = partners.next()?;
+        if partners.next().is_some() {
+            return None;
+        }
+        x.push(score(run));
+        y.push(score(other));
+    }
+    Some((x, y))
+}
+
+/// Compares two groups (no correction yet; the verdict is set by [`correct`]).
+pub fn pairwise(a: &Group, b: &Group, resolution: Resolution) -> Pairwise {
+    let (ok_a, ok_b) = (ok_count(a), ok_count(b));
+    let scores_a: Vec<f64> = a.runs.iter().map(score).collect();
+    let scores_b: Vec<f64> = b.runs.iter().map(score).collect();
+    let pooled = stats::resolve(&[scores_a.clone(), scores_b.clone()].concat(), resolution);
+    let (ra, rb) = pooled.split_at(scores_a.len());
+    let comparable = ok_a.0 > 0 && ok_b.0 > 0;
+    let paired = paired_scores(a, b);
+    let mut out = Pairwise {
+        a: a.solver.clone(),
+        b: b.solver.clone(),
+        ok_a,
+        ok_b,
+        median_a: ok_median(a),
+        median_b: ok_median(b),
+        paired: paired.is_some(),
+        pairs: paired.as_ref().map_or(0, |(x, _)| x.len()),
+        test: None,
+        p_holm: None,
+        hodges_lehmann: None,
+        a12: stats::a12_lower_better(ra, rb),
+        verdict: Verdict::NotComparable,
+    };
+    if !comparable {
+        return out;
+    }
+    match paired {
+        Some((x, y)) => {
+            let d = stats::resolved_differences(&x, &y, resolution);
+            out.hodges_lehmann = Some(stats::hodges_lehmann(&d) + 0.0);
+            out.test = stats::wilcoxon_of_differences(&d).map(Test::Wilcoxon);
+        }
+        None => out.test = stats::mann_whitney_u(ra, rb).map(Test::MannWhitney),
+    }
+    out
+}
+
+/// Holm-corrects the tests of a family of comparisons (the comparable ones) and sets each verdict:
+/// significant at [`ALPHA`] in the direction of the test's own estimate (Hodges–Lehmann when
+/// paired, `A12` when not); a zero estimate is no difference.
+pub fn correct(family: &mut [Pairwise]) {
+    let tested: Vec<(usize, f64)> = family
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| c.test.map(|t| (i, t.p())))
+        .collect();
+    let adjusted = stats::holm(&tested.iter().map(|(_, p)| *p).collect::<Vec<_>>());
+    for ((i, _), p) in tested.iter().zip(adjusted) {
+        let c = &mut family[*i];
+        c.p_holm = Some(p);
+        let direction = match c.test {
+            Some(Test::Wilcoxon(_)) => -c.hodges_lehmann.unwrap_or(0.0),
+            _ => c.a12.unwrap_or(0.5) - 0.5,
+        };
+        c.verdict = if p > ALPHA || direction == 0.0 {
+            Verdict::NoDifference
+        } else if direction > 0.0 {
+            Verdict::ABetter
+        } else {
+            Verdict::BBetter
+        };
+    }
+    for c in family.iter_mut().filter(|c| c.test.is_none()) {
+        c.verdict = if c.ok_a.0 > 0 && c.ok_b.0 > 0 {
+            Verdict::NoDifference
+        } else {
+            Verdict::NotComparable
+        };
+    }
+}
+
+/// The hitting time of grid target `k` of a run, from its `anytime.csv` rows.
+pub fn f_hit(rows: &[AnytimeRecord], k: i32) -> Option<u64> {
+    let t = anytime::target(k);
+    rows.iter()
+        .find(|r| r.kind == "target" && r.target_objective == Some(t))
+        .map(|r| r.evaluations)
+}
+
+/// The row of the best-so-far design at `budget` (the run's end once it has stopped).
+pub fn at_budget(rows: &[AnytimeRecord], budget: u64) -> Option<&AnytimeRecord> {
+    rows.iter()
+        .filter(|r| r.kind == "budget" && r.budget.is_some_and(|b| b <= budget))
+        .max_by_key(|r| r.budget)
+}
+
+impl GroupStats {
+    /// The statistics of a group.
+    pub fn of(
+        group: &Group,
+        error_targets: &[(String, f64)],
+        f_targets: &[(String, i32)],
+        budgets: &[u64],
+    ) -> GroupStats {
+        let count = |s: Status| group.runs.iter().filter(|r| r.status == s).count();
+        let objectives: Vec<f64> = group.runs.iter().map(|r| r.objective).collect();
+        let errors = ok_errors(&group.runs);
+        let successes = error_targets
+            .iter()
+            .map(|(_, t)| group.runs.iter().filter(|r| succeeds(r, *t)).count())
+            .collect();
+        let attempts = |k: i32| -> Vec<stats::Attempt> {
+            group
+                .runs
+                .iter()
+                .zip(&group.anytime)
+                .map(|(r, rows)| stats::Attempt {
+                    hit: f_hit(rows, k),
+                    evaluations: r.evaluations,
+                })
+                .collect()
+        };
+        let ert = f_targets
+            .iter()
+            .map(|(_, k)| stats::ert(&attempts(*k)))
+            .collect();
+        let f_hits = f_targets
+            .iter()
+            .map(|(_, k)| attempts(*k).iter().filter(|a| a.hit.is_some()).count())
+            .collect();
+        let at_budget = budgets
+            .iter()
+            .map(|&b| {
+                let rows: Vec<&AnytimeRecord> = group
+                    .anytime
+                    .iter()
+                    .filter_map(|rows| at_budget(rows, b))
+                    .collect();
+                let ok: Vec<f64> = rows
+                    .iter()
+                    .filter(|r| r.status == Some(Status::Ok))
+                    .filter_map(|r| r.max_err_deg)
+                    .collect();
+                BudgetCell {
+                    runs: rows.len(),
+                    ok: ok.len(),
+                    median_err: stats::median(&ok),
+                }
+            })
+            .collect();
+        GroupStats {
+            solver: group.solver.clone(),
+            runs: group.runs.len(),
+            ok: count(Status::Ok),
+            flipped: count(Status::Flipped),
+            unassembled: count(Status::Unassembled),
+            objective: stats::Summary::of(&objectives),
+            error: stats::Summary::of(&errors),
+            error_ci: stats::bootstrap_median_ci(&errors),
+            successes,
+            ert,
+            f_hits,
+            at_budget,
+            median_score: stats::median(&group.runs.iter().map(score).collect::<Vec<_>>()),
+        }
+    }
+}
+
+/// The headline of one scenario: its best solver and those not significantly worse.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Headline {
+    /// Index (into the scenario's groups) of the best solver: lowest median score (ties within the
+    /// resolution broken by more ok runs, then manifest order), among solvers with an ok run.
+    pub best: Option<usize>,
+    /// Other solvers with an ok run that the best does not beat (Holm, tie-aware).
+    pub not_worse: Vec<usize>,
+}
+
+/// The tables of one scenario.
+#[derive(Debug, Clone)]
+pub struct ScenarioSummary {
+    /// What it is about.
+    pub key: Key,
+    /// The `F` targets (label, grid index) of ERT.
+    pub f_targets: Vec<(String, i32)>,
+    /// One row per solver.
+    pub groups: Vec<GroupStats>,
+    /// Every pair of solvers, in solver order, Holm-corrected within the scenario.
+    pub pairs: Vec<Pairwise>,
+    /// The headline.
+    pub headline: Headline,
+}
+
+impl ScenarioSummary {
+    /// The comparison of two solvers (in either order) and whether it is stored as `(a, b)`.
+    pub fn pair(&self, a: &str, b: &str) -> Option<(&Pairwise, bool)> {
+        self.pairs.iter().find_map(|p| {
+            if p.a == a && p.b == b {
+                Some((p, true))
+            } else if p.a == b && p.b == a {
+                Some((p, false))
+            } else {
+                None
+            }
+        })
+    }
+}
+
+/// The best design of a configuration, re-evaluated.
+#[derive(Debug, Clone)]
+pub struct BestDesign {
+    /// The configuration.
+    pub configuration: Configuration,
+    /// The run that found it.
+    pub run: RunRecord,
+    /// Its metrics, recomputed from the design and the manifest.
+    pub metrics: Metrics,
+}
+
+/// One ranking across scenarios.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ranking {
+    /// The solvers.
+    pub solvers: Vec<String>,
+    /// Scenarios used as Friedman blocks: every solver has runs there and one has an ok run.
+    pub blocks: usize,
+    /// Friedman's test on the median scores (resolved), when there are two solvers and a block.
+    pub friedman: Option<stats::Friedman>,
+    /// Per solver: pairwise verdicts won, tied (no difference), lost, not comparable.
+    pub record: Vec<[usize; 4]>,
+}
+
+/// Everything `summary.md`, `summary.tex`, `stats.csv` and `comparisons.csv` show.
+#[derive(Debug, Clone)]
+pub struct Summary {
+    /// Manifest name.
+    pub name: String,
+    /// Manifest description.
+    pub description: String,
+    /// The folders read.
+    pub sources: Vec<String>,
+    /// Budget per run (evaluations).
+    pub budget: u64,
+    /// Replicates per (solver, configuration) in the manifest.
+    pub replicates: u64,
+    /// Master seed.
+    pub seed: u64,
+    /// Number of runs in `runs.csv`.
+    pub runs: usize,
+    /// The resolutions.
+    pub settings: ReportSettings,
+    /// Error targets (label, degrees).
+    pub error_targets: Vec<(String, f64)>,
+    /// Fixed budgets of the fixed-budget table (the fixed budgets below the manifest's, then it).
+    pub budgets: Vec<u64>,
+    /// Per scenario.
+    pub scenarios: Vec<ScenarioSummary>,
+    /// The ranking across scenarios.
+    pub ranking: Ranking,
+    /// Best design per configuration.
+    pub best: Vec<BestDesign>,
+}
+
+/// The `F` targets of a scenario: [`F_TARGET_DECADES`] decades above its best `F` seen (the
+/// smallest `target` row's objective), each rounded up to the grid, without repeats.
+fn f_targets(groups: &[Group]) -> Vec<(String, i32)> {
+    let best = groups
+        .iter()
+        .flat_map(|g| g.anytime.iter().flatten())
+        .filter(|r| r.kind == "target")
+        .map(|r| r.objective)
+        .fold(f64::INFINITY, f64::min);
+    if !best.is_finite() {
+        return Vec::new();
+    }
+    let mut out: Vec<(String, i32)> = Vec::new();
+    for j in F_TARGET_DECADES {
+        let k = anytime::index_at_or_above(best * 10f64.powi(j)).min(anytime::K_MAX);
+        if out.iter().all(|(_, other)| *other != k) {
+            out.push((
+                format!("F ≤ {}", super::tables::sig(anytime::target(k), 3)),
+                k,
+            ));
+        }
+    }
+    out
+}
+
+/// The headline of a scenario.
+fn headline(groups: &[GroupStats], pairs: &[Pairwise], resolution: Resolution) -> Headline {
+    let mut candidates: Vec<usize> = (0..groups.len()).filter(|&i| groups[i].ok > 0).collect();
+    candidates.sort_by(|&i, &j| {
+        let (si, sj) = (groups[i].median_score, groups[j].median_score);
+        let by_score = if resolution.ties(si, sj) {
+            std::cmp::Ordering::Equal
+        } else {
+            si.total_cmp(&sj)
+        };
+        by_score
+            .then(groups[j].ok.cmp(&groups[i].ok))
+            .then(i.cmp(&j))
+    });
+    let Some(&best) = candidates.first() else {
+        return Headline {
+            best: None,
+            not_worse: Vec::new(),
+        };
+    };
+    let name = &groups[best].solver;
+    let not_worse = candidates[1..]
+        .iter()
+        .copied()
+        .filter(|&i| {
+            let other = &groups[i].solver;
+            !pairs.iter().any(|p| {
+                (p.a == *name && p.b == *other && p.verdict == Verdict::ABetter)
+                    || (p.b == *name && p.a == *other && p.verdict == Verdict::BBetter)
+            })
+        })
+        .collect();
+    Headline {
+        best: Some(best),
+        not_worse,
+    }
+}
+
+/// The ranking across scenarios.
+fn ranking(solvers: &[String], scenarios: &[ScenarioSummary], resolution: Resolution) -> Ranking {
+    let mut blocks = Vec::new();
+    for s in scenarios {
+        let medians: Option<Vec<f64>> = solvers
+            .iter()
+            .map(|name| {
+                s.groups
+                    .iter()
+                    .find(|g| &g.solver == name)
+                    .map(|g| g.median_score)
+            })
+            .collect();
+        if let Some(m) = medians
+            && s.groups.iter().any(|g| g.ok > 0)
+        {
+            blocks.push(stats::resolve(&m, resolution));
+        }
+    }
+    let mut record = vec![[0usize; 4]; solvers.len()];
+    let index: BTreeMap<&str, usize> = solvers
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.as_str(), i))
+        .collect();
+    for s in scenarios {
+        for p in &s.pairs {
+            let (Some(&a), Some(&b)) = (index.get(p.a.as_str()), index.get(p.b.as_str())) else {
+                continue;
+            };
+            let (ra, rb) = match p.verdict {
+                Verdict::ABetter => (0, 2),
+                Verdict::BBetter => (2, 0),
+                Verdict::NoDifference => (1, 1),
+                Verdict::NotComparable => (3, 3),
+            };
+            record[a][ra] += 1;
+            record[b][rb] += 1;
+        }
+    }
+    Ranking {
+        solvers: solvers.to_vec(),
+        blocks: blocks.len(),
+        friedman: if solvers.len() >= 2 {
+            stats::friedman(&blocks)
+        } else {
+            None
+        },
+        record,
+    }
+}
+
+impl Summary {
+    /// Computes every table of a results folder (or folders).
+    pub fn of(results: &Results) -> Summary {
+        let resolution = error_resolution(&results.settings);
+        let error_targets = results.targets();
+        let mut budgets: Vec<u64> = anytime::FIXED_BUDGETS
+            .iter()
+            .copied()
+            .filter(|&b| b < results.manifest.budget)
+            .collect();
+        budgets.push(results.manifest.budget);
+        let scenarios: Vec<ScenarioSummary> = results
+            .grouped()
+            .into_iter()
+            .map(|c| {
+                let f_targets = f_targets(&c.groups);
+                let groups: Vec<GroupStats> = c
+                    .groups
+                    .iter()
+                    .map(|g| GroupStats::of(g, &error_targets, &f_targets, &budgets))
+                    .collect();
+                let mut pairs = Vec::new();
+                for (i, a) in c.groups.iter().enumerate() {
+                    for b in &c.groups[i + 1..] {
+                        pairs.push(pairwise(a, b, resolution));
+                    }
+                }
+                correct(&mut pairs);
+                let headline = headline(&groups, &pairs, resolution);
+                ScenarioSummary {
+                    key: Key {
+                        configuration: c.configuration,
+                        sweep: Vec::new(),
+                    },
+                    f_targets,
+                    groups,
+                    pairs,
+                    headline,
+                }
+            })
+            .collect();
+        let best = results
+            .configurations()
+            .into_iter()
+            .filter_map(|configuration| {
+                let run = results.best_run(configuration)?.clone();
+                let metrics = results.metrics(&run)?;
+                Some(BestDesign {
+                    configuration,
+                    run,
+                    metrics,
+                })
+            })
+            .collect();
+        let ranking = ranking(&results.solvers(), &scenarios, resolution);
+        Summary {
+            name: results.manifest.name.clone(),
+            description: results.manifest.description.clone(),
+            sources: results
+                .sources
+                .iter()
+                .map(|d| d.display().to_string())
+                .collect(),
+            budget: results.manifest.budget,
+            replicates: results.manifest.replicates,
+            seed: results.manifest.seed,
+            runs: results.runs.len(),
+            settings: results.settings,
+            error_targets,
+            budgets,
+            scenarios,
+            ranking,
+            best,
+        }
+    }
+}
+
+/// `FAILED_RUN_PENALTY_DEG` as the rendering prints it.
+pub fn failed_score_label() -> String {
+    format!("{FAILED_RUN_PENALTY_DEG}")
+}

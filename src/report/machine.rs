@@ -1,0 +1,182 @@
+//! The machine-readable statistics beside `summary.md` (SPEC §7): `stats.csv`, one row per solver
+//! and scenario, and `comparisons.csv`, one row per pair of solvers and scenario. The columns SPEC
+//! §7 names come first, in its order; more follow (only ever appended). A sweep's values, when the
+//! scenario key carries them, go last, one column per swept field.
+//!
+//! Numbers are written as Rust prints `f64` (shortest round-trip), empty where there is none (a
+//! median over no ok run, a p-value of a pair not compared).
+
+use serde::Serialize;
+
+use super::analysis::{Summary, Test};
+
+/// One row of `stats.csv`.
+#[derive(Debug, Clone, Serialize)]
+struct StatsRow {
+    t1: i8,
+    t2: i8,
+    t3: i8,
+    solver: String,
+    runs: usize,
+    ok: usize,
+    /// Over ok runs; empty without one.
+    median_err_deg: Option<f64>,
+    /// Over all runs.
+    median_objective: f64,
+    flipped: usize,
+    unassembled: usize,
+    err_ci_low_deg: Option<f64>,
+    err_ci_high_deg: Option<f64>,
+    err_q1_deg: Option<f64>,
+    err_q3_deg: Option<f64>,
+    objective_q1: f64,
+    objective_q3: f64,
+    successes_0_9_deg: usize,
+    successes_0_5_deg: usize,
+    successes_0_1_deg: usize,
+}
+
+/// One row of `comparisons.csv`.
+#[derive(Debug, Clone, Serialize)]
+struct ComparisonRow {
+    t1: i8,
+    t2: i8,
+    t3: i8,
+    a: String,
+    b: String,
+    pairs: usize,
+    p_holm: Option<f64>,
+    a12: Option<f64>,
+    verdict: &'static str,
+    test: &'static str,
+    p: Option<f64>,
+    hodges_lehmann_deg: Option<f64>,
+    ok_a: usize,
+    runs_a: usize,
+    ok_b: usize,
+    runs_b: usize,
+    median_err_a_deg: Option<f64>,
+    median_err_b_deg: Option<f64>,
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+/// The CSV text of `rows` under `header`, each row followed by the values of its key's sweep
+/// columns (named after the first row's, which every row of one report shares).
+fn write<T: Serialize>(
+    rows: &[(T, Vec<(String, String)>)],
+    header: &str,
+) -> Result<String, String> {
+    let mut bytes = Vec::new();
+    {
+        let mut writer = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(&mut bytes);
+        for (row, _) in rows {
+            writer.serialize(row).map_err(|e| e.to_string())?;
+        }
+        writer.flush().map_err(|e| e.to_string())?;
+    }
+    let body = String::from_utf8(bytes).map_err(|e| e.to_string())?;
+    let mut out = header.to_string();
+    for (field, _) in rows.first().map_or(&[][..], |(_, s)| s.as_slice()) {
+        out.push(',');
+        out.push_str(field);
+    }
+    out.push('\n');
+    for (line, (_, sweep)) in body.lines().zip(rows) {
+        out.push_str(line);
+        for (_, value) in sweep {
+            out.push(',');
+            out.push_str(value);
+        }
+        out.push('\n');
+    }
+    Ok(out)
+}
+
+const STATS_HEADER: &str = "t1,t2,t3,solver,runs,ok,median_err_deg,median_objective,flipped,\
+unassembled,err_ci_low_deg,err_ci_high_deg,err_q1_deg,err_q3_deg,objective_q1,objective_q3,\
+successes_0_9_deg,successes_0_5_deg,successes_0_1_deg";
+
+const COMPARISONS_HEADER: &str = "t1,t2,t3,a,b,pairs,p_holm,a12,verdict,test,p,\
+hodges_lehmann_deg,ok_a,runs_a,ok_b,runs_b,median_err_a_deg,median_err_b_deg";
+
+/// The text of `stats.csv`.
+pub fn stats_csv(summary: &Summary) -> Result<String, String> {
+    let success = |g: &super::analysis::GroupStats, target: f64| {
+        g.successes
+            .iter()
+            .zip(&summary.error_targets)
+            .find(|(_, (_, t))| *t == target)
+            .map_or(0, |(n, _)| *n)
+    };
+    let mut rows = Vec::new();
+    for s in &summary.scenarios {
+        let [t1, t2, t3] = s.key.configuration.signs();
+        for g in &s.groups {
+            let ok = g.ok > 0;
+            rows.push((
+                StatsRow {
+                    t1,
+                    t2,
+                    t3,
+                    solver: g.solver.clone(),
+                    runs: g.runs,
+                    ok: g.ok,
+                    median_err_deg: ok.then_some(g.error.median),
+                    median_objective: g.objective.median,
+                    flipped: g.flipped,
+                    unassembled: g.unassembled,
+                    err_ci_low_deg: ok.then_some(g.error_ci.0),
+                    err_ci_high_deg: ok.then_some(g.error_ci.1),
+                    err_q1_deg: ok.then_some(g.error.q1),
+                    err_q3_deg: ok.then_some(g.error.q3),
+                    objective_q1: g.objective.q1,
+                    objective_q3: g.objective.q3,
+                    successes_0_9_deg: success(g, 0.9),
+                    successes_0_5_deg: success(g, 0.5),
+                    successes_0_1_deg: success(g, 0.1),
+                },
+                s.key.sweep.clone(),
+            ));
+        }
+    }
+    write(&rows, STATS_HEADER)
+}
+
+/// The text of `comparisons.csv`.
+pub fn comparisons_csv(summary: &Summary) -> Result<String, String> {
+    let mut rows = Vec::new();
+    for s in &summary.scenarios {
+        let [t1, t2, t3] = s.key.configuration.signs();
+        for c in &s.pairs {
+            rows.push((
+                ComparisonRow {
+                    t1,
+                    t2,
+                    t3,
+                    a: c.a.clone(),
+                    b: c.b.clone(),
+                    pairs: c.pairs,
+                    p_holm: c.p_holm,
+                    a12: c.a12,
+                    verdict: c.verdict.as_str(),
+                    test: c.test.as_ref().map_or("", Test::name),
+                    p: c.test.map(|t| t.p()),
+                    hodges_lehmann_deg: c.hodges_lehmann,
+                    ok_a: c.ok_a.0,
+                    runs_a: c.ok_a.1,
+                    ok_b: c.ok_b.0,
+                    runs_b: c.ok_b.1,
+                    median_err_a_deg: finite(c.median_a),
+                    median_err_b_deg: finite(c.median_b),
+                },
+                s.key.sweep.clone(),
+            ));
+        }
+    }
+    write(&rows, COMPARISONS_HEADER)
+}
