@@ -412,6 +412,14 @@ fn differences_within_the_resolution_tie_and_a_zero_resolution_tests_them() {
     fs::write(dir.join("manifest.toml"), bad).unwrap();
     let error = report(&dir).unwrap_err();
     assert!(error.contains("report.objective_resolution"), "{error}");
+    // Unknown fields of [report] are errors, as everywhere in a manifest.
+    let unknown = fs::read_to_string(dir.join("manifest.toml"))
+        .unwrap()
+        .replace("objective_resolution = -1.0\n", "error_resolution = 1e-6\n");
+    fs::write(dir.join("manifest.toml"), unknown).unwrap();
+    let error = report(&dir).unwrap_err();
+    assert!(error.contains("error_resolution"), "{error}");
+    assert!(error.contains("manifest.toml:"), "{error}");
 }
 
 #[test]

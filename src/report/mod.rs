@@ -420,12 +420,15 @@ impl Results {
         self.runs
             .iter()
             .filter(|r| configuration_of(r.t1, r.t2, r.t3) == Some(configuration))
-            .min_by(|a, b| run_order(a, b))
+            .min_by(|a, b| run_order(a, b, &self.settings))
     }
 
     /// The configuration holding the best run of the folder, with that run.
     pub fn best_overall(&self) -> Option<(Configuration, &RunRecord)> {
-        let run = self.runs.iter().min_by(|a, b| run_order(a, b))?;
+        let run = self
+            .runs
+            .iter()
+            .min_by(|a, b| run_order(a, b, &self.settings))?;
         Some((configuration_of(run.t1, run.t2, run.t3)?, run))
     }
 
@@ -483,13 +486,23 @@ pub fn score(run: &RunRecord) -> f64 {
     }
 }
 
-/// Order of runs from best to worst: by [`score`], then objective, then solver, replicate and plan
-/// position, so that the best run is unique whatever the ties. (Exact: which of two tied runs is
-/// shown as "the best design" is a choice, not a finding.)
-pub fn run_order(a: &RunRecord, b: &RunRecord) -> std::cmp::Ordering {
-    score(a)
-        .total_cmp(&score(b))
-        .then(a.objective.total_cmp(&b.objective))
+/// Order of runs from best to worst: by [`score`], then objective, each compared at the report's
+/// resolution (values within it are equal here), then solver, replicate and plan position, so
+/// that the best run is unique whatever the ties.
+pub fn run_order(a: &RunRecord, b: &RunRecord, settings: &ReportSettings) -> std::cmp::Ordering {
+    let at = |x: f64, y: f64, resolution: stats::Resolution| {
+        if resolution.ties(x, y) {
+            std::cmp::Ordering::Equal
+        } else {
+            x.total_cmp(&y)
+        }
+    };
+    let objective = stats::Resolution {
+        absolute: 0.0,
+        relative: settings.objective_resolution,
+    };
+    at(score(a), score(b), analysis::error_resolution(settings))
+        .then(at(a.objective, b.objective, objective))
         .then(a.solver.cmp(&b.solver))
         .then(a.replicate.cmp(&b.replicate))
         .then(a.run.cmp(&b.run))
