@@ -88,7 +88,7 @@ impl Choice {
                 .copied()
                 .filter(|r| r.solver == solver)
                 .collect();
-            runs.sort_by(|a, b| run_order(a, b));
+            runs.sort_by(|a, b| run_order(a, b, &results.settings));
             runs
         };
         let solver = match &self.solver {
