@@ -378,8 +378,7 @@ fn report(
 }
 
 fn export(dir: &Path, out: &Path) -> Result<(), Failure> {
-    let exported =
-        steerbench::report::iohprofiler::export(dir, out).map_err(Failure::input)?;
+    let exported = steerbench::report::iohprofiler::export(dir, out).map_err(Failure::input)?;
     println!(
         "exported {} runs into {} files under {} (improvements from {})",
         exported.runs,

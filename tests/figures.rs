@@ -168,8 +168,8 @@ fn every_figure_prints_at_column_width_with_16_px_text_and_sub_pixel_coordinates
         }
         seen += 1;
     }
-    // Two configurations x (convergence, ECDF), then Figs. 5-7.
-    assert_eq!(seen, 7);
+    // Two configurations x (convergence, ECDF, ERT, fixed budget), the pooled ECDF, Figs. 5-7.
+    assert_eq!(seen, 12);
 }
 
 #[test]

@@ -1,72 +1,129 @@
-//! COCO-style runtime ECDF per configuration (Hansen et al., "COCO: performance assessment",
-//! 2021, §4): for each solver, the fraction of (run, target) pairs whose target was hit within a
-//! number of evaluations, over [`TARGETS`] error targets log-spaced from [`EASIEST_TARGET_DEG`]
-//! down to the best `ok` error of the configuration (so the hardest target is hit by some run).
+//! COCO-style views (Hansen et al., "COCO: performance assessment", arXiv:1605.03560, §2–4) from
+//! the exact anytime data of `anytime.csv` ([`crate::experiment::anytime`]):
 //!
-//! A run hits an error target when it ends `ok` with `max_err_deg <= target`, at the first trace
-//! row whose incumbent's error is within the target ([`crate::report::attempt`]; the trace is
-//! thinned, so a hit is resolved to the trace's log bins).
+//! - **Runtime ECDF** per configuration (`ecdf-<slug>.svg`) and over all configurations
+//!   (`ecdf-all.svg`): for each solver, the fraction of (run, target) pairs whose target was hit
+//!   within a number of evaluations. The targets of a configuration are [`TARGETS`] consecutive
+//!   values of the grid `T_k = 10^(k/8)` of `F` (eq. 12), from the hardest one any `ok` run of the
+//!   configuration hit upwards (6.25 decades of `F`). A pair counts as hit at the exact first
+//!   evaluation whose best-so-far `F` is `<= T_k`, and only for a run that ends `ok`: the sine
+//!   residual cannot tell a flipped wheel (SPEC §3), so a small `F` of a `flipped` or
+//!   `unassembled` run is no success. The aggregate pools every configuration's pairs.
+//! - **ERT against target** (`ert-<slug>.svg`): `ERT(T) = (sum over runs of the evaluations spent
+//!   until the hit, or all of them without one) / (number of hits)` (COCO's expected running time),
+//!   drawn where some run hit `T`.
+//! - **Fixed-budget error** (`fixed-budget-<slug>.svg`): the median and interquartile range over
+//!   runs of the dense-sweep max structural error of the best-so-far design at the fixed budgets of
+//!   `anytime.csv` (1e3, 1e4, 1e5 evaluations below the run's total, and the run's result at its
+//!   total).
+//!
+//! A configuration without an `ok` run has no targets: its figures say so instead of drawing
+//! empty axes.
+
+use std::collections::BTreeMap;
 
 use plotters::prelude::*;
 
 use super::style::{self, Corner};
+use crate::experiment::anytime::{K_MAX, index_at_or_above, target};
+use crate::experiment::records::{AnytimeRecord, RunRecord};
 use crate::model::{Configuration, Status};
-use crate::report::{Group, Results, attempt, stats, tables::configuration_label};
+use crate::report::{ConfigurationResults, Group, stats, tables::configuration_label};
 
-/// Error targets per configuration.
-pub const TARGETS: usize = 50;
+/// `F` targets per configuration.
+pub const TARGETS: i32 = 50;
 
-/// The easiest target (degrees of max structural error).
-pub const EASIEST_TARGET_DEG: f64 = 10.0;
-
-/// Printed height.
+/// Printed height of every COCO figure.
 const HEIGHT: u32 = 600;
 
-/// The error targets of a configuration's groups: [`TARGETS`] log-spaced from
-/// [`EASIEST_TARGET_DEG`] to the best `ok` error (empty without an `ok` run).
-pub fn error_targets(groups: &[Group]) -> Vec<f64> {
-    let best = groups
+/// The grid indices of a configuration's targets: [`TARGETS`] from the hardest hit by an `ok` run
+/// upwards (capped at [`K_MAX`]); empty without an `ok` run that hit any.
+pub fn target_indices(groups: &[Group]) -> Vec<i32> {
+    let hardest = groups
         .iter()
-        .flat_map(|g| &g.runs)
-        .filter(|r| r.status == Status::Ok && r.max_err_deg.is_finite())
-        .map(|r| r.max_err_deg)
-        .fold(f64::INFINITY, f64::min);
-    if !best.is_finite() {
-        return Vec::new();
+        .flat_map(|g| g.runs.iter().zip(&g.anytime))
+        .filter(|(run, _)| run.status == Status::Ok)
+        .flat_map(|(_, rows)| rows.iter().filter_map(target_of))
+        .min();
+    match hardest {
+        Some(k) => (k..=(k + TARGETS - 1).min(K_MAX)).collect(),
+        None => Vec::new(),
     }
-    let hardest = best.min(EASIEST_TARGET_DEG);
-    let mut targets = super::log_grid(hardest, EASIEST_TARGET_DEG, TARGETS);
-    targets.reverse();
-    targets
 }
 
-/// The runtime ECDF of one configuration.
-pub fn ecdf(
-    _results: &Results,
-    configuration: Configuration,
-    groups: &[Group],
-    index: &dyn Fn(&str) -> usize,
-) -> Result<String, String> {
-    let targets = error_targets(groups);
-    let x_max = groups
+/// The grid index of a `target` row.
+fn target_of(row: &AnytimeRecord) -> Option<i32> {
+    (row.kind == "target")
+        .then_some(row.target_objective)
+        .flatten()
+        .map(index_at_or_above)
+}
+
+/// The hitting times of one run at the grid indices `targets` (`None`: not hit, or the run did
+/// not end `ok`).
+pub fn hits_of(run: &RunRecord, rows: &[AnytimeRecord], targets: &[i32]) -> Vec<Option<u64>> {
+    let at: BTreeMap<i32, u64> = rows
         .iter()
+        .filter_map(|r| target_of(r).map(|k| (k, r.evaluations)))
+        .collect();
+    targets
+        .iter()
+        .map(|k| {
+            (run.status == Status::Ok)
+                .then(|| at.get(k).copied())
+                .flatten()
+        })
+        .collect()
+}
+
+/// The (run, target) pairs of a group as attempts.
+fn attempts(group: &Group, targets: &[i32]) -> Vec<Vec<stats::Attempt>> {
+    group
+        .runs
+        .iter()
+        .zip(&group.anytime)
+        .map(|(run, rows)| {
+            hits_of(run, rows, targets)
+                .into_iter()
+                .map(|hit| stats::Attempt {
+                    hit,
+                    evaluations: run.evaluations,
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The note of a configuration without `ok` runs.
+fn no_ok<X, Y>(chart: &style::Chart<'_, '_, X, Y>, groups: &[Group]) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let runs: Vec<&RunRecord> = groups.iter().flat_map(|g| &g.runs).collect();
+    style::note_centre(chart, &super::convergence::no_ok_note(&runs))
+}
+
+/// The largest run total of some groups (at least 10).
+fn x_max<'g>(groups: impl Iterator<Item = &'g Group>) -> f64 {
+    groups
         .flat_map(|g| g.runs.iter().map(|r| r.evaluations))
         .max()
         .unwrap_or(1)
-        .max(10) as f64;
-    let title = format!("Runtime ECDF, t = {}", configuration_label(configuration));
-    let subtitle = match (targets.first(), targets.last()) {
-        (Some(easy), Some(hard)) => format!(
-            "{} error targets log-spaced from {}° to {}° (the best ok run here)",
-            targets.len(),
-            style::tick(easy),
-            super::super::tables::sig(*hard, 3)
-        ),
-        _ => String::new(),
-    };
+        .max(10) as f64
+}
+
+/// An ECDF chart: one step curve per `(solver, look index, hits)`.
+fn ecdf_chart(
+    title: &str,
+    subtitle: &str,
+    x_max: f64,
+    curves: &[(String, usize, Vec<Option<u64>>)],
+    empty: Option<&[Group]>,
+) -> Result<String, String> {
     let mut svg = String::new();
     {
-        let root = style::page(&mut svg, HEIGHT, &title, &subtitle)?;
+        let root = style::page(&mut svg, HEIGHT, title, subtitle)?;
         let mut chart = ChartBuilder::on(&root)
             .margin_right(style::px(20.0))
             .margin_top(style::px(6.0))
@@ -81,34 +138,283 @@ pub fn ecdf(
             &style::tick,
             &style::tick,
         )?;
+        match empty {
+            Some(groups) => no_ok(&chart, groups)?,
+            None => {
+                let mut entries = Vec::new();
+                for (k, (solver, index, hits)) in curves.iter().enumerate() {
+                    let total = hits.len().max(1) as f64;
+                    let mut times: Vec<f64> =
+                        hits.iter().flatten().map(|&h| h.max(1) as f64).collect();
+                    times.sort_by(f64::total_cmp);
+                    let mut points = vec![(1.0, 0.0)];
+                    for (j, t) in times.iter().enumerate() {
+                        points.push((*t, j as f64 / total));
+                        points.push((*t, (j + 1) as f64 / total));
+                    }
+                    let end = points.last().expect("never empty").1;
+                    points.push((x_max, end));
+                    debug_assert!((stats::ecdf_at(hits, x_max) - end).abs() < 1e-12);
+                    let look = style::look(*index);
+                    style::curve(&mut chart, &points, &look, k as f64 / curves.len() as f64)?;
+                    entries.push((solver.clone(), look));
+                }
+                style::legend(&chart, &entries, Corner::UpperLeft)?;
+            }
+        }
+        root.present().map_err(style::fail)?;
+    }
+    Ok(style::finish(svg, HEIGHT))
+}
+
+/// "50 targets F = 1e-4.4 ... 1e1.9".
+fn targets_label(targets: &[i32]) -> String {
+    let exponent = |k: i32| super::super::tables::sig(f64::from(k) / 8.0, 3);
+    format!(
+        "{} targets F = 10^({}) to 10^({}), 8 per decade, exact hitting times",
+        targets.len(),
+        exponent(targets[0]),
+        exponent(*targets.last().expect("non-empty"))
+    )
+}
+
+/// The runtime ECDF of one configuration.
+pub fn ecdf(
+    configuration: Configuration,
+    groups: &[Group],
+    index: &dyn Fn(&str) -> usize,
+) -> Result<String, String> {
+    let targets = target_indices(groups);
+    let title = format!("Runtime ECDF, t = {}", configuration_label(configuration));
+    if targets.is_empty() {
+        return ecdf_chart(&title, "", x_max(groups.iter()), &[], Some(groups));
+    }
+    let curves: Vec<(String, usize, Vec<Option<u64>>)> = groups
+        .iter()
+        .map(|g| {
+            let hits = attempts(g, &targets)
+                .into_iter()
+                .flatten()
+                .map(|a| a.hit)
+                .collect();
+            (g.solver.clone(), index(&g.solver), hits)
+        })
+        .collect();
+    ecdf_chart(
+        &title,
+        &targets_label(&targets),
+        x_max(groups.iter()),
+        &curves,
+        None,
+    )
+}
+
+/// The runtime ECDF over all configurations with an `ok` run, each with its own targets.
+pub fn ecdf_all(
+    configurations: &[ConfigurationResults],
+    solvers: &[String],
+) -> Result<String, String> {
+    let mut pooled: BTreeMap<usize, Vec<Option<u64>>> = BTreeMap::new();
+    let mut used = 0;
+    for c in configurations {
+        let targets = target_indices(&c.groups);
         if targets.is_empty() {
-            let runs: Vec<_> = groups.iter().flat_map(|g| &g.runs).collect();
-            style::note_centre(&chart, &super::convergence::no_ok_note(&runs))?;
+            continue;
+        }
+        used += 1;
+        for g in &c.groups {
+            let i = solvers.iter().position(|s| s == &g.solver).unwrap_or(0);
+            pooled
+                .entry(i)
+                .or_default()
+                .extend(attempts(g, &targets).into_iter().flatten().map(|a| a.hit));
+        }
+    }
+    let curves: Vec<(String, usize, Vec<Option<u64>>)> = pooled
+        .into_iter()
+        .map(|(i, hits)| (solvers[i].clone(), i, hits))
+        .collect();
+    let groups: Vec<Group> = configurations
+        .iter()
+        .flat_map(|c| c.groups.iter().cloned())
+        .collect();
+    let subtitle = format!(
+        "{used} of {} configurations (those with an ok run), {TARGETS} F targets each",
+        configurations.len()
+    );
+    ecdf_chart(
+        "Runtime ECDF over configurations",
+        &subtitle,
+        x_max(groups.iter()),
+        &curves,
+        (used == 0).then_some(&groups[..]),
+    )
+}
+
+/// ERT against target for one configuration.
+pub fn ert(
+    configuration: Configuration,
+    groups: &[Group],
+    index: &dyn Fn(&str) -> usize,
+) -> Result<String, String> {
+    let targets = target_indices(groups);
+    let curves: Vec<(String, usize, Vec<(f64, f64)>)> = groups
+        .iter()
+        .map(|g| {
+            let runs = attempts(g, &targets);
+            let points = targets
+                .iter()
+                .enumerate()
+                .filter_map(|(j, &k)| {
+                    let column: Vec<stats::Attempt> = runs.iter().map(|r| r[j]).collect();
+                    let hits = column.iter().filter(|a| a.hit.is_some()).count();
+                    let spent: u64 = column.iter().map(|a| a.hit.unwrap_or(a.evaluations)).sum();
+                    (hits > 0).then(|| (target(k), spent as f64 / hits as f64))
+                })
+                .collect();
+            (g.solver.clone(), index(&g.solver), points)
+        })
+        .collect();
+    let title = format!(
+        "ERT against target, t = {}",
+        configuration_label(configuration)
+    );
+    let subtitle = if targets.is_empty() {
+        String::new()
+    } else {
+        "expected evaluations to reach best-so-far F <= target (harder targets to the left)".into()
+    };
+    let all = curves.iter().flat_map(|c| c.2.iter());
+    let (f_lo, f_hi) = match (targets.first(), targets.last()) {
+        (Some(&a), Some(&b)) => (target(a) / 1.3, target(b) * 1.3),
+        _ => (1e-6, 1.0),
+    };
+    let y_hi = all.clone().map(|p| p.1).fold(10.0, f64::max) * 2.0;
+    let y_lo = all.map(|p| p.1).fold(f64::INFINITY, f64::min).max(1.0) / 2.0;
+    let y_lo = if y_lo.is_finite() { y_lo } else { 1.0 };
+    let mut svg = String::new();
+    {
+        let root = style::page(&mut svg, HEIGHT, &title, &subtitle)?;
+        let mut chart = ChartBuilder::on(&root)
+            .margin_right(style::px(20.0))
+            .margin_top(style::px(6.0))
+            .x_label_area_size(style::px(58.0))
+            .y_label_area_size(style::px(84.0))
+            .build_cartesian_2d((f_lo..f_hi).log_scale(), (y_lo..y_hi).log_scale())
+            .map_err(style::fail)?;
+        style::mesh(
+            &mut chart,
+            "target F (eq. 12)",
+            "ERT (evaluations)",
+            &style::tick,
+            &style::tick,
+        )?;
+        if targets.is_empty() {
+            no_ok(&chart, groups)?;
         } else {
             let mut entries = Vec::new();
-            for (k, g) in groups.iter().enumerate() {
-                let mut hits: Vec<Option<u64>> = Vec::new();
-                for (run, trace) in g.runs.iter().zip(&g.traces) {
-                    for target in &targets {
-                        hits.push(attempt(run, trace, *target).hit);
+            for (k, (solver, i, points)) in curves.iter().enumerate() {
+                let look = style::look(*i);
+                style::curve(&mut chart, points, &look, k as f64 / curves.len() as f64)?;
+                entries.push((solver.clone(), look));
+            }
+            style::legend(&chart, &entries, Corner::UpperRight)?;
+        }
+        root.present().map_err(style::fail)?;
+    }
+    Ok(style::finish(svg, HEIGHT))
+}
+
+/// Fixed-budget error against budget for one configuration.
+pub fn fixed_budget(
+    configuration: Configuration,
+    groups: &[Group],
+    index: &dyn Fn(&str) -> usize,
+) -> Result<String, String> {
+    let ok = groups
+        .iter()
+        .flat_map(|g| &g.runs)
+        .any(|r| r.status == Status::Ok);
+    // Per solver: budget -> errors of the best-so-far designs there.
+    let curves: Vec<(String, usize, Vec<(f64, f64, f64, f64)>)> = groups
+        .iter()
+        .map(|g| {
+            let mut at: BTreeMap<u64, Vec<f64>> = BTreeMap::new();
+            for rows in &g.anytime {
+                for r in rows.iter().filter(|r| r.kind == "budget") {
+                    if let (Some(b), Some(e)) = (r.budget, r.max_err_deg) {
+                        at.entry(b).or_default().push(e.min(180.0));
                     }
                 }
-                let total = hits.len().max(1) as f64;
-                let mut times: Vec<f64> = hits.iter().flatten().map(|&h| h.max(1) as f64).collect();
-                times.sort_by(f64::total_cmp);
-                let mut points = vec![(1.0, 0.0)];
-                for (k, t) in times.iter().enumerate() {
-                    points.push((*t, k as f64 / total));
-                    points.push((*t, (k + 1) as f64 / total));
-                }
-                let end = points.last().expect("never empty").1;
-                points.push((x_max, end));
-                debug_assert!((stats::ecdf_at(&hits, x_max) - end).abs() < 1e-12);
-                let look = style::look(index(&g.solver));
-                style::curve(&mut chart, &points, &look, k as f64 / groups.len() as f64)?;
-                entries.push((g.solver.clone(), look));
             }
-            style::legend(&chart, &entries, Corner::UpperLeft)?;
+            let points = at
+                .into_iter()
+                .map(|(b, errors)| {
+                    let s = stats::Summary::of(&errors);
+                    (b as f64, s.q1, s.median, s.q3)
+                })
+                .collect();
+            (g.solver.clone(), index(&g.solver), points)
+        })
+        .collect();
+    let final_q3 = curves
+        .iter()
+        .filter_map(|c| c.2.last().map(|p| p.3))
+        .fold(0.0, f64::max);
+    let top = (4.0 * final_q3).clamp(1.0, 180.0);
+    let bottom = curves
+        .iter()
+        .flat_map(|c| c.2.iter().map(|p| p.1))
+        .fold(f64::INFINITY, f64::min);
+    let (y_lo, y_hi) = super::log_range(bottom / 1.3, top, 1e-6);
+    let x_hi = x_max(groups.iter()) * 1.5;
+    let title = format!(
+        "Fixed-budget error, t = {}",
+        configuration_label(configuration)
+    );
+    let subtitle = "median and interquartile range over runs of the best-so-far design's error";
+    let mut svg = String::new();
+    {
+        let root = style::page(&mut svg, HEIGHT, &title, subtitle)?;
+        let mut chart = ChartBuilder::on(&root)
+            .margin_right(style::px(20.0))
+            .margin_top(style::px(6.0))
+            .x_label_area_size(style::px(58.0))
+            .y_label_area_size(style::px(84.0))
+            .build_cartesian_2d((500.0..x_hi).log_scale(), (y_lo..y_hi).log_scale())
+            .map_err(style::fail)?;
+        style::mesh(
+            &mut chart,
+            "budget (objective evaluations)",
+            "max structural error |ε| (deg)",
+            &style::tick,
+            &style::tick,
+        )?;
+        if !ok {
+            no_ok(&chart, groups)?;
+        } else {
+            let clamp = |y: f64| y.clamp(y_lo, y_hi);
+            let mut entries = Vec::new();
+            let n = curves.len() as f64;
+            for (k, (solver, i, points)) in curves.iter().enumerate() {
+                let look = style::look(*i);
+                // Whiskers from q1 to q3, nudged apart so that solvers do not hide each other.
+                let nudge = 1.0 + 0.04 * (k as f64 - 0.5 * (n - 1.0));
+                for p in points {
+                    chart
+                        .draw_series(std::iter::once(PathElement::new(
+                            vec![(p.0 * nudge, clamp(p.1)), (p.0 * nudge, clamp(p.3))],
+                            look.colour.mix(0.6).stroke_width(style::upx(3.0)),
+                        )))
+                        .map_err(style::fail)?;
+                }
+                let median: Vec<(f64, f64)> =
+                    points.iter().map(|p| (p.0 * nudge, clamp(p.2))).collect();
+                style::curve(&mut chart, &median, &look, 0.0)?;
+                style::markers(&mut chart, &median, &look)?;
+                entries.push((solver.clone(), look));
+            }
+            style::legend(&chart, &entries, Corner::LowerLeft)?;
         }
         root.present().map_err(style::fail)?;
     }

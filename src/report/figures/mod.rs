@@ -1,5 +1,7 @@
 //! SVG figures (plotters' SVG backend, which writes text as `<text>` and needs no font files):
-//! convergence and runtime ECDF per configuration, and the paper's Figs. 5–7 for one chosen run.
+//! convergence and COCO-style views per configuration ([`coco`]: runtime ECDF, ERT against
+//! target, fixed-budget error) and over configurations, and the paper's Figs. 5–7 for one chosen
+//! run.
 //!
 //! Every figure is built in memory and returned as a string, so the caller writes it and the
 //! bytes depend only on the results folder and the [`Choice`]. The look (fonts, sub-pixel
@@ -146,14 +148,16 @@ fn median_score(sorted: &[&RunRecord]) -> f64 {
         .map_or(f64::INFINITY, |r| score(r))
 }
 
-/// Every figure of the report as `(file name, SVG text)`, in a fixed order: convergence and ECDF
-/// per configuration, then `error.svg`, `delta.svg` and `linkage.svg` for the chosen run.
+/// Every figure of the report as `(file name, SVG text)`, in a fixed order: per configuration
+/// convergence, runtime ECDF, ERT against target and fixed-budget error; the ECDF over all
+/// configurations; then `error.svg`, `delta.svg` and `linkage.svg` for the chosen run.
 pub fn all(results: &Results, choice: &Choice) -> Result<Vec<(String, String)>, String> {
     let chosen = choice.resolve(results)?;
     let mut out = Vec::new();
     let solvers = results.solvers();
     let index = |name: &str| solvers.iter().position(|s| s == name).unwrap_or(0);
-    for c in results.grouped() {
+    let configurations = results.grouped();
+    for c in &configurations {
         let slug = super::configuration_slug(c.configuration);
         out.push((
             format!("convergence-{slug}.svg"),
@@ -161,7 +165,21 @@ pub fn all(results: &Results, choice: &Choice) -> Result<Vec<(String, String)>, 
         ));
         out.push((
             format!("ecdf-{slug}.svg"),
-            coco::ecdf(results, c.configuration, &c.groups, &index)?,
+            coco::ecdf(c.configuration, &c.groups, &index)?,
+        ));
+        out.push((
+            format!("ert-{slug}.svg"),
+            coco::ert(c.configuration, &c.groups, &index)?,
+        ));
+        out.push((
+            format!("fixed-budget-{slug}.svg"),
+            coco::fixed_budget(c.configuration, &c.groups, &index)?,
+        ));
+    }
+    if !configurations.is_empty() {
+        out.push((
+            "ecdf-all.svg".into(),
+            coco::ecdf_all(&configurations, &solvers)?,
         ));
     }
     if let Some(chosen) = chosen {
