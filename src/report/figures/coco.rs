@@ -251,6 +251,17 @@ pub fn ecdf_all(
     )
 }
 
+/// COCO's expected running time of attempts at one target: evaluations spent (to the hit, or all
+/// of a run without one) over the number of hits; `None` without a hit.
+pub fn expected_running_time(attempts: &[stats::Attempt]) -> Option<f64> {
+    let hits = attempts.iter().filter(|a| a.hit.is_some()).count();
+    let spent: u64 = attempts
+        .iter()
+        .map(|a| a.hit.unwrap_or(a.evaluations))
+        .sum();
+    (hits > 0).then(|| spent as f64 / hits as f64)
+}
+
 /// ERT against target for one configuration.
 pub fn ert(
     configuration: Configuration,
@@ -267,9 +278,7 @@ pub fn ert(
                 .enumerate()
                 .filter_map(|(j, &k)| {
                     let column: Vec<stats::Attempt> = runs.iter().map(|r| r[j]).collect();
-                    let hits = column.iter().filter(|a| a.hit.is_some()).count();
-                    let spent: u64 = column.iter().map(|a| a.hit.unwrap_or(a.evaluations)).sum();
-                    (hits > 0).then(|| (target(k), spent as f64 / hits as f64))
+                    expected_running_time(&column).map(|ert| (target(k), ert))
                 })
                 .collect();
             (g.solver.clone(), index(&g.solver), points)
@@ -419,4 +428,81 @@ pub fn fixed_budget(
         root.present().map_err(style::fail)?;
     }
     Ok(style::finish(svg, HEIGHT))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiment::records::Table;
+
+    fn run(replicate: u64, status: &str) -> RunRecord {
+        let text = format!(
+            "{}\nga,-1,-1,-1,{replicate},1,1000,1.0,0.001,0.1,0.1,0.1,50,true,\
+             10,40,12,12,0,280,{status},{replicate},ga,budget,0,0,0,40,false,50,0\n",
+            RunRecord::HEADER
+        );
+        csv::Reader::from_reader(text.as_bytes())
+            .deserialize()
+            .next()
+            .unwrap()
+            .unwrap()
+    }
+
+    fn hit(replicate: u64, k: i32, evaluations: u64) -> AnytimeRecord {
+        let text = format!(
+            "{}\nga,-1,-1,-1,{replicate},{replicate},target,{},,{evaluations},{},,\n",
+            AnytimeRecord::HEADER,
+            target(k),
+            target(k)
+        );
+        csv::Reader::from_reader(text.as_bytes())
+            .deserialize()
+            .next()
+            .unwrap()
+            .unwrap()
+    }
+
+    /// Two `ok` runs and a `flipped` one whose smaller `F` must neither set the hardest target nor
+    /// count as a hit.
+    fn group() -> Group {
+        Group {
+            solver: "ga".into(),
+            runs: vec![run(0, "ok"), run(1, "ok"), run(2, "flipped")],
+            traces: vec![Vec::new(); 3],
+            anytime: vec![
+                vec![hit(0, 0, 1), hit(0, -8, 50), hit(0, -16, 400)],
+                vec![hit(1, 0, 3), hit(1, -8, 700)],
+                vec![hit(2, 0, 1), hit(2, -8, 2), hit(2, -40, 5)],
+            ],
+        }
+    }
+
+    #[test]
+    fn targets_start_at_the_hardest_hit_of_an_ok_run() {
+        let targets = target_indices(&[group()]);
+        // From k = -16 (F = 0.01) up to the grid's top k = 16 (F = 100): 33 of the 50.
+        assert_eq!(targets.first(), Some(&-16));
+        assert_eq!(targets.last(), Some(&K_MAX));
+        assert_eq!(targets.len(), 33);
+        let g = group();
+        let at = [-16, -8, 0, 8];
+        assert_eq!(
+            hits_of(&g.runs[0], &g.anytime[0], &at),
+            vec![Some(400), Some(50), Some(1), None]
+        );
+        assert_eq!(hits_of(&g.runs[2], &g.anytime[2], &at), vec![None; 4]);
+    }
+
+    #[test]
+    fn ert_spends_every_evaluation_of_a_run_without_a_hit() {
+        let g = group();
+        let runs = attempts(&g, &[-16, -8, 8]);
+        let column = |j: usize| runs.iter().map(|r| r[j]).collect::<Vec<_>>();
+        // F <= 0.01: one hit at 400; the other two spend 1000 each: (400 + 2000) / 1.
+        assert_eq!(expected_running_time(&column(0)), Some(2400.0));
+        // F <= 0.1: hits at 50 and 700, the flipped run spends 1000: 1750 / 2.
+        assert_eq!(expected_running_time(&column(1)), Some(875.0));
+        // F <= 10 was hit by no run here.
+        assert_eq!(expected_running_time(&column(2)), None);
+    }
 }
