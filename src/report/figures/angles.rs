@@ -16,11 +16,14 @@ use crate::model::{Sweep, SweepPoint};
 /// Printed height of Figs. 6 and 7 (two panels).
 const HEIGHT: u32 = 760;
 
+/// A labelled curve and its look.
+type Curve = (String, Look, Vec<(f64, f64)>);
+
 /// One panel: a title, the x description, its curves and notes.
 struct Panel<'p> {
     title: String,
     x_desc: &'p str,
-    curves: Vec<(String, Look, Vec<(f64, f64)>)>,
+    curves: Vec<Curve>,
     /// Shown in the lower right corner (e.g. where the linkage locks).
     note: Option<String>,
 }

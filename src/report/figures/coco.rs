@@ -269,7 +269,7 @@ pub fn ert(
     index: &dyn Fn(&str) -> usize,
 ) -> Result<String, String> {
     let targets = target_indices(groups);
-    let curves: Vec<(String, usize, Vec<(f64, f64)>)> = groups
+    let curves: Vec<style::Series<(f64, f64)>> = groups
         .iter()
         .map(|g| {
             let runs = attempts(g, &targets);
@@ -345,7 +345,7 @@ pub fn fixed_budget(
         .flat_map(|g| &g.runs)
         .any(|r| r.status == Status::Ok);
     // Per solver: budget -> errors of the best-so-far designs there.
-    let curves: Vec<(String, usize, Vec<(f64, f64, f64, f64)>)> = groups
+    let curves: Vec<style::Series<(f64, f64, f64, f64)>> = groups
         .iter()
         .map(|g| {
             let mut at: BTreeMap<u64, Vec<f64>> = BTreeMap::new();

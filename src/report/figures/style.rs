@@ -40,6 +40,9 @@ const PLOTTERS_FONT_FACTOR: f64 = 1.24;
 /// The drawing area of one figure.
 pub type Area<'b> = DrawingArea<SVGBackend<'b>, Shift>;
 
+/// A labelled line of `(x, y)` points drawn with the look numbered `usize` ([`look`]).
+pub type Series<P> = (String, usize, Vec<P>);
+
 /// A chart with `f64` axes of any scale.
 pub type Chart<'a, 'b, X, Y> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, Y>>;
 
@@ -447,7 +450,7 @@ pub fn legend_in(
         match look.dash {
             None => area.draw(&PathElement::new(line, style)),
             Some((dash, gap)) => area.draw(&plotters::element::DashedPathElement::new(
-                line.into_iter(),
+                line,
                 upx(dash),
                 upx(gap),
                 style,
