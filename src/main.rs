@@ -11,7 +11,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use steerbench::experiment::manifest;
+use steerbench::experiment::manifest::{self, ReportSettings};
 use steerbench::experiment::plan::Shard;
 use steerbench::experiment::runner::{self, RunError, RunOptions};
 use steerbench::model::design::parse_design;
@@ -69,18 +69,49 @@ enum Command {
         #[arg(long, hide = true)]
         stop_after: Option<usize>,
     },
-    /// Regenerate DIR/summary.md, DIR/summary.tex and DIR/figures/*.svg from the folder's CSV.
+    /// Regenerate summary.md, summary.tex, stats.csv, comparisons.csv and figures/*.svg from
+    /// the CSV of one results folder (into it) or of several sharing a problem (into --out).
     Report {
-        /// A results folder.
-        dir: PathBuf,
+        /// Results folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Where to write (default: the folder itself; required for several).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        resolution: ResolutionFlags,
+        /// Figs. 5–7: the configuration t1,t2,t3 (default -1,-1,-1).
+        #[arg(long, allow_hyphen_values = true)]
+        config: Option<String>,
+        /// Figs. 5–7: the solver (default: the best median there).
+        #[arg(long)]
+        solver: Option<String>,
+        /// Figs. 5–7: the replicate (default: the solver's median run).
+        #[arg(long)]
+        replicate: Option<u64>,
     },
-    /// Compare two solvers of a results folder, configuration by configuration.
-    Compare {
+    /// Export a results folder for IOHanalyzer and iohinspector (SPEC §7).
+    Export {
         /// A results folder.
         dir: PathBuf,
-        /// The two solver labels, A,B.
+        /// The format (only `iohprofiler`).
+        #[arg(long, value_enum)]
+        format: ExportFormat,
+        /// The folder to write (must not exist or be empty).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Compare two solvers configuration by configuration: of one folder (--solvers A,B) or A of
+    /// DIR_A against B of DIR_B.
+    Compare {
+        /// One results folder, or two (DIR_A DIR_B) sharing a problem.
+        #[arg(required = true, num_args = 1..=2)]
+        dirs: Vec<PathBuf>,
+        /// The two solver labels, A,B (optional across folders holding one solver each).
         #[arg(long, value_delimiter = ',', num_args = 1)]
         solvers: Vec<String>,
+        #[command(flatten)]
+        resolution: ResolutionFlags,
     },
     /// Combine the shard folders of one manifest into what an unsharded run writes.
     Merge {
@@ -97,6 +128,55 @@ enum Command {
         #[arg(required = true)]
         shards: Vec<PathBuf>,
     },
+}
+
+/// The resolutions at which scores tie, overriding the manifest's `[report]`.
+#[derive(clap::Args)]
+struct ResolutionFlags {
+    /// Structural errors within this many degrees tie (default: manifest, else 1e-6).
+    #[arg(long)]
+    error_resolution_deg: Option<f64>,
+    /// Objective values within this relative difference tie (default: manifest, else 1e-9).
+    #[arg(long)]
+    objective_resolution: Option<f64>,
+}
+
+impl ResolutionFlags {
+    /// The settings of `dirs[0]`'s manifest with the flags applied, or `None` without flags.
+    fn settings(&self, first: &Path) -> Result<Option<ReportSettings>, Failure> {
+        if self.error_resolution_deg.is_none() && self.objective_resolution.is_none() {
+            return Ok(None);
+        }
+        for (flag, value) in [
+            ("--error-resolution-deg", self.error_resolution_deg),
+            ("--objective-resolution", self.objective_resolution),
+        ] {
+            if let Some(v) = value
+                && !(v.is_finite() && v >= 0.0)
+            {
+                return Err(Failure::input(format!(
+                    "{flag}: {v} must be a finite non-negative number"
+                )));
+            }
+        }
+        let manifest = manifest::load(&first.join("manifest.toml"))
+            .map_err(|e| Failure::input(e.to_string()))?;
+        let mut settings = manifest.report;
+        if let Some(v) = self.error_resolution_deg {
+            settings.error_resolution_deg = v;
+        }
+        if let Some(v) = self.objective_resolution {
+            settings.objective_resolution = v;
+        }
+        Ok(Some(settings))
+    }
+}
+
+/// Export formats.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ExportFormat {
+    /// IOHprofiler's JSON format (IOHanalyzer, iohinspector).
+    Iohprofiler,
 }
 
 /// A failure and its exit status.
@@ -173,8 +253,25 @@ fn main() -> ExitCode {
             allow_mixed_versions,
             shards,
         }) => merge(&out, &shards, force, allow_mixed_versions),
-        Some(Command::Report { dir }) => report(&dir),
-        Some(Command::Compare { dir, solvers }) => compare(&dir, &solvers),
+        Some(Command::Report {
+            dirs,
+            out,
+            resolution,
+            config,
+            solver,
+            replicate,
+        }) => figure_choice(config.as_deref(), solver, replicate)
+            .and_then(|choice| report(&dirs, out, &resolution, &choice)),
+        Some(Command::Export {
+            dir,
+            format: ExportFormat::Iohprofiler,
+            out,
+        }) => export(&dir, &out),
+        Some(Command::Compare {
+            dirs,
+            solvers,
+            resolution,
+        }) => compare(&dirs, &solvers, &resolution),
         // The main job: the paper's experiment, continued where an earlier invocation stopped.
         None => run(
             Path::new(PAPER_MANIFEST),
@@ -313,26 +410,85 @@ fn summary_text(manifest: &manifest::Manifest, summary: &runner::Summary) -> Str
     text
 }
 
-fn report(dir: &Path) -> Result<(), Failure> {
-    // The folder is read first, so that what is wrong with it is bad input (exit 2) and what
-    // fails afterwards, writing the report, a failure while running (exit 1).
-    steerbench::report::Results::load(dir).map_err(Failure::input)?;
-    let files = steerbench::report::report(dir).map_err(Failure::io)?;
-    let mut text = format!("wrote {} files under {}\n", files.len(), dir.display());
+/// The run Figs. 5–7 show, from `report --config --solver --replicate`.
+fn figure_choice(
+    config: Option<&str>,
+    solver: Option<String>,
+    replicate: Option<u64>,
+) -> Result<steerbench::report::figures::Choice, Failure> {
+    let configuration = config
+        .map(|c| c.parse::<Configuration>())
+        .transpose()
+        .map_err(|e| Failure::input(format!("--config: {e}")))?;
+    Ok(steerbench::report::figures::Choice {
+        configuration,
+        solver,
+        replicate,
+    })
+}
+
+fn report(
+    dirs: &[PathBuf],
+    out: Option<PathBuf>,
+    flags: &ResolutionFlags,
+    choice: &steerbench::report::figures::Choice,
+) -> Result<(), Failure> {
+    let out = match (out, dirs) {
+        (Some(out), _) => out,
+        (None, [dir]) => dir.clone(),
+        (None, _) => {
+            return Err(Failure::input(
+                "report: several folders need --out DIR for the combined report",
+            ));
+        }
+    };
+    // The folders and the figure choice are checked first, so that what is wrong with them is bad
+    // input (exit 2) and what fails afterwards, writing the report, a failure while running
+    // (exit 1).
+    let mut results = steerbench::report::Results::load_many(dirs, &out).map_err(Failure::input)?;
+    if let Some(settings) = flags.settings(&dirs[0])? {
+        results.settings = settings;
+    }
+    choice.resolve(&results).map_err(Failure::input)?;
+    std::fs::create_dir_all(&out).map_err(|e| Failure::io(format!("{}: {e}", out.display())))?;
+    let files =
+        steerbench::report::write_report_with(&results, &out, choice).map_err(Failure::io)?;
+    let mut text = format!("wrote {} files under {}\n", files.len(), out.display());
     for file in files {
         let _ = writeln!(text, "  {}", file.display());
     }
     emit(&text)
 }
 
-fn compare(dir: &Path, solvers: &[String]) -> Result<(), Failure> {
-    let [a, b] = solvers else {
-        return Err(Failure::input(format!(
-            "--solvers: expected two solver labels A,B, got {}",
-            solvers.len()
-        )));
+fn export(dir: &Path, out: &Path) -> Result<(), Failure> {
+    let exported = steerbench::report::iohprofiler::export(dir, out).map_err(Failure::input)?;
+    emit(&format!(
+        "exported {} runs into {} files under {} (improvements from {})\n",
+        exported.runs,
+        exported.files.len(),
+        out.display(),
+        if exported.anytime {
+            "trace.csv and anytime.csv"
+        } else {
+            "trace.csv alone: no anytime.csv, so improvements are thinned to one per log bin"
+        }
+    ))
+}
+
+fn compare(dirs: &[PathBuf], solvers: &[String], flags: &ResolutionFlags) -> Result<(), Failure> {
+    let pair = match solvers {
+        [] => None,
+        [a, b] => Some((a.clone(), b.clone())),
+        _ => {
+            return Err(Failure::input(format!(
+                "--solvers: expected two solver labels A,B, got {}",
+                solvers.len()
+            )));
+        }
     };
-    let text = steerbench::report::compare(dir, a, b).map_err(Failure::input)?;
+    let settings = flags.settings(&dirs[0])?;
+    let text =
+        steerbench::report::compare::compare(dirs, pair, settings).map_err(Failure::input)?;
     emit(&text)
 }
 

@@ -135,6 +135,25 @@ pub struct SolverEntry {
     pub span: Range<usize>,
 }
 
+/// `[report]`: how `steerbench report` and `compare` tell scores apart. Two scores within the
+/// resolution are ties (the rank tests drop or midrank them, `A12` counts them half).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReportSettings {
+    /// Absolute resolution of structural errors, degrees (`error_resolution_deg`, default 1e-6).
+    pub error_resolution_deg: f64,
+    /// Relative resolution of objective values `F` (`objective_resolution`, default 1e-9).
+    pub objective_resolution: f64,
+}
+
+impl Default for ReportSettings {
+    fn default() -> Self {
+        ReportSettings {
+            error_resolution_deg: 1e-6,
+            objective_resolution: 1e-9,
+        }
+    }
+}
+
 /// A validated experiment manifest.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Manifest {
@@ -164,6 +183,8 @@ pub struct Manifest {
     pub solvers: Vec<SolverSpec>,
     /// The `[sweep]` table (default: none).
     pub sweep: Sweep,
+    /// Report settings (`[report]`; defaults: [`ReportSettings::default`]).
+    pub report: ReportSettings,
     /// The manifest text as read, kept for provenance.
     pub source: String,
 }
@@ -317,6 +338,14 @@ struct RawManifest {
     bounds: Option<RawBounds>,
     solver: Option<Vec<Spanned<toml::Table>>>,
     sweep: Option<Spanned<RawSweep>>,
+    report: Option<RawReport>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawReport {
+    error_resolution_deg: Option<Spanned<f64>>,
+    objective_resolution: Option<Spanned<f64>>,
 }
 
 /// `[sweep]`: dotted field path to its list of values, each value with its place in the text.
@@ -561,6 +590,7 @@ impl<'a> Context<'a> {
             None => Sweep::default(),
             Some(table) => self.sweep(table, &vehicle, &objective)?,
         };
+        let report = self.report(raw.report)?;
         Ok(Manifest {
             name,
             description: raw.description.unwrap_or_default(),
@@ -575,6 +605,7 @@ impl<'a> Context<'a> {
             solver_tables,
             solvers,
             sweep,
+            report,
             source: self.source.to_string(),
         })
     }
@@ -630,6 +661,39 @@ impl<'a> Context<'a> {
             fields.push(SweptField { path, values: seen });
         }
         Ok(Sweep { fields })
+    }
+
+    /// `[report]`: each resolution finite and non-negative.
+    fn report(&self, raw: Option<RawReport>) -> Result<ReportSettings, ManifestError> {
+        let mut settings = ReportSettings::default();
+        let Some(raw) = raw else {
+            return Ok(settings);
+        };
+        for (value, field, slot) in [
+            (
+                &raw.error_resolution_deg,
+                "report.error_resolution_deg",
+                &mut settings.error_resolution_deg,
+            ),
+            (
+                &raw.objective_resolution,
+                "report.objective_resolution",
+                &mut settings.objective_resolution,
+            ),
+        ] {
+            if let Some(v) = value {
+                let x = *v.get_ref();
+                if !(x.is_finite() && x >= 0.0) {
+                    return Err(self.error(
+                        v.span(),
+                        field,
+                        format!("{x} must be a finite non-negative number"),
+                    ));
+                }
+                *slot = x;
+            }
+        }
+        Ok(settings)
     }
 
     /// An integer field with a default and a minimum.

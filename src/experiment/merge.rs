@@ -10,7 +10,7 @@ use super::atomic;
 use super::manifest;
 use super::plan::{Shard, plan};
 use super::provenance::{Provenance, mixed_versions, now_utc};
-use super::records::{self, RunRecord, TraceRecord};
+use super::records::{self, AnytimeRecord, RunRecord, TraceRecord};
 use super::runner::{RunError, check_same_version, claim_folder, io};
 
 /// Merges finished shard folders into `out` (which must not hold results unless `force`, and must
@@ -77,10 +77,12 @@ pub fn merge(
     let manifest = manifest::load(&manifest_path).map_err(|e| RunError::Input(e.to_string()))?;
     let expected = plan(&manifest).len();
 
-    // Rows with their sweep values (SPEC §7), which travel with them.
+    // Rows with their sweep values (SPEC §7), which travel with them; anytime.csv joins runs.csv
+    // on `run` and carries none.
     let names = manifest.sweep.names();
     let mut runs: Vec<(RunRecord, Vec<f64>)> = Vec::new();
     let mut traces: Vec<(TraceRecord, Vec<f64>)> = Vec::new();
+    let mut anytime: Vec<AnytimeRecord> = Vec::new();
     for dir in shards {
         runs.extend(
             records::read_with::<RunRecord>(&dir.join("runs.csv"), &names)
@@ -90,9 +92,19 @@ pub fn merge(
             records::read_with::<TraceRecord>(&dir.join("trace.csv"), &names)
                 .map_err(RunError::Input)?,
         );
+        let anytime_csv = dir.join("anytime.csv");
+        if !anytime_csv.exists() {
+            return Err(RunError::Input(format!(
+                "{}: missing; the shard comes from an older steerbench and must be rerun",
+                anytime_csv.display()
+            )));
+        }
+        anytime.extend(records::read::<AnytimeRecord>(&anytime_csv).map_err(RunError::Input)?);
     }
+    // Stable sorts: each run's rows keep their order.
     runs.sort_by_key(|r| r.0.run);
     traces.sort_by_key(|t| t.0.run);
+    anytime.sort_by_key(|t| t.run);
     let (runs, run_values): (Vec<RunRecord>, Vec<Vec<f64>>) = runs.into_iter().unzip();
     let (traces, trace_values): (Vec<TraceRecord>, Vec<Vec<f64>>) = traces.into_iter().unzip();
     for pair in runs.windows(2) {
@@ -117,14 +129,16 @@ pub fn merge(
 
     claim_folder(out, force, "use --force to replace them")?;
     fs::create_dir_all(out).map_err(io(out))?;
-    let (manifest_copy, trace_csv, runs_csv) = (
+    let (manifest_copy, trace_csv, anytime_csv, runs_csv) = (
         out.join("manifest.toml"),
         out.join("trace.csv"),
+        out.join("anytime.csv"),
         out.join("runs.csv"),
     );
     atomic::write(&manifest_copy, manifest.source.as_bytes()).map_err(io(&manifest_copy))?;
     records::write_atomic_with(&trace_csv, &traces, &names, &trace_values)
         .map_err(io(&trace_csv))?;
+    records::write_atomic(&anytime_csv, &anytime).map_err(io(&anytime_csv))?;
     records::write_atomic_with(&runs_csv, &runs, &names, &run_values).map_err(io(&runs_csv))?;
     let merged = Provenance {
         shard: Shard::WHOLE.to_string(),

@@ -3,11 +3,14 @@
 //!
 //! Contract of the folder, which `--resume` and `merge` rely on:
 //! - `manifest.toml` is the manifest as run; `provenance.toml` records its SHA-256 and how it ran.
-//! - While running, each finished run is written at once to `.runs/NNNNNN.trace.csv` and then
-//!   `.runs/NNNNNN.run.csv`, each atomically (temporary file, sync, rename): a run whose
-//!   `.run.csv` exists is complete; anything else is redone on resume.
-//! - At the end `runs.csv` and `trace.csv` are written atomically in plan order and `.runs/` is
-//!   removed (renamed to `.runs.removed/` first, so a kill leaves it whole or not at all). Every file is replaced by [`atomic::write`] (synced, renamed, folder synced). Their contents depend only on the manifest (not on threads, shards or resumes); only
+//! - While running, each finished run is written at once to `.runs/NNNNNN.trace.csv`,
+//!   `.runs/NNNNNN.anytime.csv` and then `.runs/NNNNNN.run.csv`, each atomically (temporary file,
+//!   sync, rename): a run whose `.run.csv` exists is complete; anything else is redone on resume.
+//! - At the end `runs.csv`, `trace.csv` and `anytime.csv` (exact hitting times and fixed-budget
+//!   designs, [`super::anytime`]) are written atomically in plan order and `.runs/` is removed
+//!   (renamed to `.runs.removed/` first, so a kill leaves it whole or not at all). Every file is
+//!   replaced by [`atomic::write`] (synced, renamed, folder synced). Their contents depend only on
+//!   the manifest (not on threads, shards or resumes); only
 //!   `wall_ms` and `provenance.toml` record the circumstances.
 
 use std::fs;
@@ -20,11 +23,12 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+use super::anytime;
 use super::atomic;
 use super::manifest::Manifest;
 use super::plan::{Run, Shard, plan};
 use super::provenance::{Provenance, build_info, mixed_versions, now_utc, sha256_hex};
-use super::records::{self, RunRecord, TraceRecord};
+use super::records::{self, AnytimeRecord, RunRecord, TraceRecord};
 use crate::model::{Objective, Status, metrics};
 use crate::solve::{self, Outcome, Problem, TracePoint};
 
@@ -93,7 +97,13 @@ pub struct Summary {
 }
 
 /// The files a results folder holds; `--force` removes exactly these.
-const OWN_FILES: [&str; 4] = ["runs.csv", "trace.csv", "provenance.toml", "manifest.toml"];
+const OWN_FILES: [&str; 5] = [
+    "runs.csv",
+    "trace.csv",
+    "anytime.csv",
+    "provenance.toml",
+    "manifest.toml",
+];
 const PARTIAL_DIR: &str = ".runs";
 /// `.runs/` renamed before it is removed, so that a kill during the removal leaves either the
 /// whole `.runs/` or debris under this name (removed by the next invocation), never a `.runs/`
@@ -155,8 +165,8 @@ pub fn execute(manifest: &Manifest, options: &RunOptions) -> Result<Summary, Run
         pending
             .par_iter()
             .map(|run| {
-                let (record, trace) = execute_run(manifest, run);
-                write_run(&partial, manifest, run, &record, &trace)?;
+                let (record, trace, anytime) = execute_run(manifest, run);
+                write_run(&partial, manifest, run, &record, &trace, &anytime)?;
                 if record.status == Status::Ok {
                     let mut best = best.lock().expect("no panics while held");
                     *best = best.min(record.max_err_deg);
@@ -354,20 +364,29 @@ fn trace_file(partial: &Path, index: usize) -> PathBuf {
     partial.join(format!("{index:06}.trace.csv"))
 }
 
-/// A run is done when its run file holds exactly its record and its trace file reads.
+fn anytime_file(partial: &Path, index: usize) -> PathBuf {
+    partial.join(format!("{index:06}.anytime.csv"))
+}
+
+/// A run is done when its run file holds exactly its record and its trace and anytime files read.
 fn is_done(partial: &Path, run: &Run) -> bool {
     let records: Result<Vec<RunRecord>, String> = records::read(&run_file(partial, run.index));
     let traces: Result<Vec<TraceRecord>, String> = records::read(&trace_file(partial, run.index));
-    matches!((records, traces), (Ok(r), Ok(_)) if r.len() == 1 && r[0].run == run.index)
+    let anytime: Result<Vec<AnytimeRecord>, String> =
+        records::read(&anytime_file(partial, run.index));
+    matches!((records, traces, anytime), (Ok(r), Ok(_), Ok(_)) if r.len() == 1 && r[0].run == run.index)
 }
 
-/// Writes a finished run's files, each row followed by the run's sweep values (SPEC §7).
+/// Writes a finished run's files, its `.run.csv` last (the mark of a complete run); the rows of
+/// `runs.csv` and `trace.csv` are followed by the run's sweep values (SPEC §7), while `anytime.csv`
+/// joins `runs.csv` on `run` and carries none.
 fn write_run(
     partial: &Path,
     manifest: &Manifest,
     run: &Run,
     record: &RunRecord,
     trace: &[TraceRecord],
+    anytime: &[AnytimeRecord],
 ) -> Result<(), RunError> {
     let names = manifest.sweep.names();
     let point = &manifest.sweep.points()[run.sweep_point];
@@ -375,6 +394,8 @@ fn write_run(
     let trace_values = vec![point.clone(); trace.len()];
     records::write_atomic_with(&trace_path, trace, &names, &trace_values)
         .map_err(io(&trace_path))?;
+    let anytime_path = anytime_file(partial, record.run);
+    records::write_atomic(&anytime_path, anytime).map_err(io(&anytime_path))?;
     let run_path = run_file(partial, record.run);
     records::write_atomic_with(
         &run_path,
@@ -385,13 +406,15 @@ fn write_run(
     .map_err(io(&run_path))
 }
 
-/// Writes `runs.csv` and `trace.csv` in plan order from the per-run files, then removes them.
+/// Writes `runs.csv`, `trace.csv` and `anytime.csv` in plan order from the per-run files, then
+/// removes them.
 fn finalize(out: &Path, manifest: &Manifest, runs: &[Run]) -> Result<Vec<RunRecord>, RunError> {
     let partial = out.join(PARTIAL_DIR);
     let runs_csv = out.join("runs.csv");
     let names = manifest.sweep.names();
     let mut all_runs = Vec::with_capacity(runs.len());
     let mut all_traces = Vec::new();
+    let mut all_anytime = Vec::new();
     for run in runs {
         all_runs.extend(
             records::read_with::<RunRecord>(&run_file(&partial, run.index), &names)
@@ -401,6 +424,10 @@ fn finalize(out: &Path, manifest: &Manifest, runs: &[Run]) -> Result<Vec<RunReco
             records::read_with::<TraceRecord>(&trace_file(&partial, run.index), &names)
                 .map_err(RunError::Io)?,
         );
+        all_anytime.extend(
+            records::read::<AnytimeRecord>(&anytime_file(&partial, run.index))
+                .map_err(RunError::Io)?,
+        );
     }
     let (all_traces, trace_values): (Vec<TraceRecord>, Vec<Vec<f64>>) =
         all_traces.into_iter().unzip();
@@ -408,6 +435,8 @@ fn finalize(out: &Path, manifest: &Manifest, runs: &[Run]) -> Result<Vec<RunReco
     let trace_csv = out.join("trace.csv");
     records::write_atomic_with(&trace_csv, &all_traces, &names, &trace_values)
         .map_err(io(&trace_csv))?;
+    let anytime_csv = out.join("anytime.csv");
+    records::write_atomic(&anytime_csv, &all_anytime).map_err(io(&anytime_csv))?;
     records::write_atomic_with(&runs_csv, &all_runs, &names, &run_values).map_err(io(&runs_csv))?;
     let removed = out.join(REMOVED_DIR);
     fs::rename(&partial, &removed).map_err(io(&partial))?;
@@ -417,8 +446,11 @@ fn finalize(out: &Path, manifest: &Manifest, runs: &[Run]) -> Result<Vec<RunReco
 }
 
 /// Executes one run: its problem, its solver, its seeded generator, then the metrics of the best
-/// design and the thinned trace. Depends only on the manifest and the run.
-pub fn execute_run(manifest: &Manifest, run: &Run) -> (RunRecord, Vec<TraceRecord>) {
+/// design, the thinned trace and the exact anytime rows. Depends only on the manifest and the run.
+pub fn execute_run(
+    manifest: &Manifest,
+    run: &Run,
+) -> (RunRecord, Vec<TraceRecord>, Vec<AnytimeRecord>) {
     let spec = &manifest.solvers[run.solver];
     let (vehicle, settings) = manifest.problem_at(&manifest.sweep.points()[run.sweep_point]);
     let objective = Objective::new(vehicle, &settings, run.configuration);
@@ -484,7 +516,48 @@ pub fn execute_run(manifest: &Manifest, run: &Run) -> (RunRecord, Vec<TraceRecor
             run: run.index,
         })
         .collect();
-    (record, trace)
+    let anytime = anytime_records(&record, &outcome, problem.objective(), sweep_points);
+    (record, trace, anytime)
+}
+
+/// The rows of `anytime.csv` of a run: its hitting times of the `F` grid, then its designs at the
+/// fixed budgets and at its end ([`anytime`]).
+fn anytime_records(
+    record: &RunRecord,
+    outcome: &Outcome,
+    objective: &Objective,
+    sweep_points: usize,
+) -> Vec<AnytimeRecord> {
+    let row = |kind: &str, evaluations: u64, objective: f64| AnytimeRecord {
+        solver: record.solver.clone(),
+        t1: record.t1,
+        t2: record.t2,
+        t3: record.t3,
+        replicate: record.replicate,
+        run: record.run,
+        kind: kind.to_string(),
+        target_objective: None,
+        budget: None,
+        evaluations,
+        objective,
+        max_err_deg: None,
+        status: None,
+    };
+    let hits = anytime::hits(&outcome.trace)
+        .into_iter()
+        .map(|h| AnytimeRecord {
+            target_objective: Some(h.target),
+            ..row("target", h.evaluations, h.objective)
+        });
+    let budgets = anytime::at_budgets(outcome, objective, sweep_points)
+        .into_iter()
+        .map(|b| AnytimeRecord {
+            budget: Some(b.budget),
+            max_err_deg: Some(b.max_err_deg),
+            status: Some(b.status),
+            ..row("budget", b.evaluations, b.objective)
+        });
+    hits.chain(budgets).collect()
 }
 
 /// The improvements kept for `trace.csv`: in each log-spaced bin of evaluations
