@@ -318,7 +318,10 @@ fn the_headline_gives_the_known_answer_of_a_hand_made_folder() {
         ]
     );
     assert_eq!(row(b, "alpha", "beta")[6], "not_comparable");
-    assert_eq!(row(b, "alpha", "beta | —")[2..7], ["—", "—", "—", "—", "—"]);
+    assert_eq!(
+        row(b, "alpha", "beta | —")[2..],
+        ["—", "—", "—", "—", "—", "—", "—"]
+    );
     // ERT at F targets: the best F here is 4e-5 (alpha, error 0.2); three decades above, rounded
     // up to the grid, is 10^(-11/8) = 0.0422, which every run reaches at evaluation 10.
     assert!(a.contains("ERT F ≤ 0.0422"), "{a}");
@@ -365,7 +368,7 @@ fn the_headline_gives_the_known_answer_of_a_hand_made_folder() {
     );
     assert!(
         csv_line(tmp.path(), "comparisons.csv", "1,-1,-1,alpha,beta,")
-            .starts_with("1,-1,-1,alpha,beta,7,,0.0,not_comparable,,")
+            .starts_with("1,-1,-1,alpha,beta,7,,,not_comparable,,")
     );
     let line = csv_line(tmp.path(), "comparisons.csv", "1,-1,-1,beta,gamma,");
     assert!(line.starts_with("1,-1,-1,beta,gamma,7,0.015625,"), "{line}");

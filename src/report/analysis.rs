@@ -165,7 +165,7 @@ pub struct Pairwise {
     pub p_holm: Option<f64>,
     /// Hodges–Lehmann estimate of `score(a) - score(b)` (paired only; degrees).
     pub hodges_lehmann: Option<f64>,
-    /// `A12 = P(score(a) < score(b)) + 0.5 P(tie)`, on resolved scores.
+    /// `A12 = P(score(a) < score(b)) + 0.5 P(tie)`, on resolved scores (when comparable).
     pub a12: Option<f64>,
     /// The verdict.
     pub verdict: Verdict,
@@ -233,7 +233,9 @@ pub fn pairwise(a: &Group, b: &Group, resolution: Resolution) -> Pairwise {
         test: None,
         p_holm: None,
         hodges_lehmann: None,
-        a12: stats::a12_lower_better(ra, rb),
+        a12: comparable
+            .then(|| stats::a12_lower_better(ra, rb))
+            .flatten(),
         verdict: Verdict::NotComparable,
     };
     if !comparable {
