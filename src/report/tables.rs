@@ -103,7 +103,7 @@ fn preamble(summary: &Summary) -> Vec<String> {
          ChaCha8 seed {}) are over ok runs only, with the count beside them; F statistics over all \
          runs. A run's score is its max structural error if ok, {FAILED_RUN_PENALTY_DEG} if \
          flipped or unassembled (failures tie). Scores within {} degrees tie (single-linkage \
-         classes; F within {} relative): tied pairs are dropped by the Wilcoxon test and share \
+         classes; the best design is chosen with F within {} relative tied too): tied pairs are dropped by the Wilcoxon test and share \
          ranks elsewhere. Two solvers are compared only when each has an ok run (else \
          not_comparable). Runs paired by replicate seed: Wilcoxon signed-rank (exact for fewer \
          than {} nonzero differences without ties, as R, else normal with tie and continuity \
