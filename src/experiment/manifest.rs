@@ -89,7 +89,7 @@ impl Configurations {
 pub struct SolverEntry {
     /// The label in the CSV (`name`, defaulting to `kind`).
     pub name: String,
-    /// `ga`, `nelder_mead`, `pso`, `sqp` or `chain`.
+    /// One of [`SOLVER_KINDS`].
     pub kind: String,
     /// False for a solver that only serves as a chain stage (`standalone = false`).
     pub standalone: bool,
@@ -139,7 +139,16 @@ impl Manifest {
 }
 
 /// The kinds of solver a `[[solver]]` table may name.
-pub const SOLVER_KINDS: [&str; 5] = ["ga", "nelder_mead", "pso", "sqp", "chain"];
+pub const SOLVER_KINDS: [&str; 8] = [
+    "ga",
+    "nelder_mead",
+    "pso",
+    "sqp",
+    "de",
+    "cmaes",
+    "random_search",
+    "chain",
+];
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]

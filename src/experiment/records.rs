@@ -57,7 +57,7 @@ pub struct RunRecord {
     pub status: Status,
     /// Position of the run in the plan.
     pub run: usize,
-    /// Solver kind (`ga`, `nelder_mead`, `pso`, `sqp`, `chain`).
+    /// Solver kind (one of `manifest::SOLVER_KINDS`).
     pub kind: String,
     /// Why the solver stopped (`budget`, `converged`).
     pub stop: String,

@@ -8,9 +8,12 @@ use serde::de::DeserializeOwned;
 use super::manifest::{Context, ManifestError, SolverEntry, field_of_message};
 use crate::solve::Solver;
 use crate::solve::chain::Chain;
+use crate::solve::cmaes::{Cmaes, CmaesSettings};
+use crate::solve::de::{De, DeSettings};
 use crate::solve::ga::{Ga, GaSettings};
 use crate::solve::nelder_mead::{NelderMead, NelderMeadSettings};
 use crate::solve::pso::{Pso, PsoSettings};
+use crate::solve::random_search::{RandomSearch, RandomSearchSettings};
 use crate::solve::sqp::{Sqp, SqpSettings};
 
 /// A solver of the manifest with its settings.
@@ -24,6 +27,12 @@ pub enum SolverKind {
     Pso(PsoSettings),
     /// Sequential QP refinement.
     Sqp(SqpSettings),
+    /// Differential evolution (scipy's semantics).
+    De(DeSettings),
+    /// CMA-ES with restarts.
+    Cmaes(CmaesSettings),
+    /// Uniform random search.
+    RandomSearch(RandomSearchSettings),
     /// A chain of the solvers at these indices (into the manifest's solvers), with budget shares.
     Chain {
         /// Indices of the stages.
@@ -66,6 +75,14 @@ pub fn specs(
             }
             "pso" => SolverKind::Pso(settings(&ctx, i, entry, PsoSettings::validate)?),
             "sqp" => SolverKind::Sqp(settings(&ctx, i, entry, SqpSettings::validate)?),
+            "de" => SolverKind::De(settings(&ctx, i, entry, DeSettings::validate)?),
+            "cmaes" => SolverKind::Cmaes(settings(&ctx, i, entry, CmaesSettings::validate)?),
+            "random_search" => SolverKind::RandomSearch(settings(
+                &ctx,
+                i,
+                entry,
+                RandomSearchSettings::validate,
+            )?),
             "chain" => chain(&ctx, i, entry, entries)?,
             other => unreachable!("the manifest admits only known kinds, not {other}"),
         };
@@ -212,6 +229,15 @@ impl SolverSpec {
             SolverKind::Sqp(s) => Box::new(Sqp {
                 settings: s.clone(),
             }),
+            SolverKind::De(s) => Box::new(De {
+                settings: s.clone(),
+            }),
+            SolverKind::Cmaes(s) => Box::new(Cmaes {
+                settings: s.clone(),
+            }),
+            SolverKind::RandomSearch(s) => Box::new(RandomSearch {
+                settings: s.clone(),
+            }),
             SolverKind::Chain { stages, shares } => Box::new(Chain {
                 stages: stages
                     .iter()
@@ -229,6 +255,9 @@ impl SolverSpec {
             SolverKind::NelderMead(_) => "nelder_mead",
             SolverKind::Pso(_) => "pso",
             SolverKind::Sqp(_) => "sqp",
+            SolverKind::De(_) => "de",
+            SolverKind::Cmaes(_) => "cmaes",
+            SolverKind::RandomSearch(_) => "random_search",
             SolverKind::Chain { .. } => "chain",
         }
     }

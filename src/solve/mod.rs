@@ -1,4 +1,4 @@
-//! Solvers: the same objective minimized four ways on equal evaluation budgets (SPEC §4).
+//! Solvers: the same objective minimized several ways on equal evaluation budgets (SPEC §4, §7).
 //!
 //! Solvers know nothing of files, manifests or printing. Each sees a [`Problem`] (the objective
 //! over the free design variables, in a box) only through an [`Evaluator`], which counts every
@@ -8,9 +8,12 @@
 //! overshoot by at most one of its iterations, and what it used is always reported exactly.
 
 pub mod chain;
+pub mod cmaes;
+pub mod de;
 pub mod ga;
 pub mod nelder_mead;
 pub mod pso;
+pub mod random_search;
 pub mod sqp;
 
 use std::collections::BTreeMap;

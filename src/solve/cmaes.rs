@@ -1,0 +1,617 @@
+//! CMA-ES with IPOP and BIPOP restarts, on pycma's defaults.
+//!
+//! One descent (Hansen, "The CMA Evolution Strategy: A Tutorial", arXiv:1604.00772, 2016; the
+//! constants as pycma 4.x sets them, `cma/options_parameters.py`, `sigma_adaptation.py`,
+//! `recombination_weights.py`): with mean `m`, step size `sigma`, covariance `C = B D^2 B^T`,
+//! each generation samples `x_k = m + sigma y_k`, `y_k = B D z_k`, `z_k ~ N(0, I)`,
+//! `k = 1..lambda`, ranks them by `f` and updates
+//! - `m' = sum_{i<=mu} w_i x_{i:lambda}`, `y_w = (m' - m) / sigma`;
+//! - `p_s = (1 - c_s) p_s + sqrt(c_s (2 - c_s) mu_eff) C^{-1/2} y_w`;
+//! - `h_s = [|p_s|^2 / (1 - (1 - c_s)^{2g}) / n - 1 < 1 + 4 / (n + 1)]` (pycma's form);
+//! - `p_c = (1 - c_c) p_c + h_s sqrt(c_c (2 - c_c) mu_eff) y_w`;
+//! - `C' = (1 - c_1a - c_mu sum_i w_i) C + c_1 p_c p_c^T + c_mu sum_i w°_i y_i y_i^T`, with
+//!   `c_1a = c_1 (1 - (1 - h_s) c_c (2 - c_c))`, `y_i = (x_{i:lambda} - m) / sigma`,
+//!   `w°_i = w_i` for `w_i >= 0` and `w_i n / |C^{-1/2} y_i|^2` for the negative (active)
+//!   weights (tutorial eqs. 46–47);
+//! - `sigma' = sigma exp(min(1, (c_s / d_s)(|p_s| / E|N(0, I)| - 1)))`,
+//!   `E|N(0, I)| ~ sqrt(n) (1 - 1 / (4n) + 1 / (21 n^2))`.
+//!
+//! Constants: `lambda = 4 + floor(3 ln n)`, raw weights `ln((lambda + 1) / 2) - ln i`, the
+//! `mu = floor(lambda / 2)` positive ones normalized to sum 1, `mu_eff = 1 / sum w_i^2`;
+//! `c_c = (4 + mu_eff / n) / (n + 4 + 2 mu_eff / n)`, `c_s = (mu_eff + 2) / (n + mu_eff + 3)`,
+//! `d_s = 1 + 2 max(0, sqrt((mu_eff - 1) / (n + 1)) - 1) + c_s`,
+//! `c_1 = min(1, lambda / 6) 2 / ((n + 1.3)^2 + mu_eff)`,
+//! `c_mu = min(1 - c_1, 2 (1/4 + mu_eff + 1 / mu_eff - 2) / ((n + 2)^2 + mu_eff))`; the negative
+//! weights sum to `-(1 + c_1 / c_mu)` (so `c_1 + c_mu sum w = 0`), limited to
+//! `(1 - c_1 - c_mu) / (c_mu n)` and to `1 + 2 mu_eff^- / (mu_eff + 2)` (pycma's
+//! `finalize_negative_weights`). `B` and `D` are recomputed (nalgebra's symmetric
+//! eigendecomposition) once `lambda / ((c_1 + c_mu) n 10)` evaluations have passed since the
+//! last one (the tutorial's lazy update).
+//!
+//! A descent ends on pycma's termination criteria (defaults): `maxiter = 100 + 150 (n + 3)^2 /
+//! sqrt(lambda)`, `tolfun = 1e-11` (this and the recent best values' ranges), `tolfunhist =
+//! 1e-12`, `tolx = 1e-11` (`sigma sqrt(C_jj)` and `sigma p_c,j`), `tolfacupx = 1e3`,
+//! `tolupsigma = 1e20`, `tolconditioncov = 1e14`, `noeffectcoord`, `noeffectaxis`,
+//! `tolstagnation = 100 + 100 n^1.5 / lambda` and `tolflatfitness = 1`.
+//!
+//! Restarts (pycma's `fmin`, Auger & Hansen 2005 for IPOP, Hansen 2009 "Benchmarking a
+//! BI-population CMA-ES on the BBOB-2009 function testbed" for BIPOP), each from a new uniform
+//! random mean (pycma restarts from `x0` unless `x0` is a callable; a fixed restart point would
+//! waste a multistart): `ipop` doubles `lambda` at every restart; `bipop` alternates a large
+//! regime (`lambda_0 2^k` after `k` large runs, `sigma_0`) and a small one (`lambda =
+//! floor(lambda_0 (2^k)^(U^2))`, `sigma = sigma_0 0.01^U'`, `maxiter <= budget_large / (2
+//! lambda)`), running the small one while its evaluations stay below the large one's (the
+//! first run counts as small); `none` stops after one descent ([`StopReason::Converged`]).
+//!
+//! Bounds: the search runs in the unit cube (`u = (x - l) / (h - l)`, so `sigma0` is a fraction
+//! of each range) through pycma's `BoxConstraintsLinQuadTransformation`: the genotype is free,
+//! the evaluated phenotype is `T(u)` with `T` the identity on `[0.05, 0.95]`, quadratic down to
+//! `-0.05` and up to `1.05` (where `T = 0` and `1`), and periodic (reflected) beyond; the margin
+//! `0.05` is pycma's `min(range / 2, max(1, |bound|) / 20)` for the bounds 0 and 1.
+//!
+//! Why not the `cmaes` crate (0.2.2): it depends on rand 0.8 and nalgebra 0.33 (a second copy
+//! of each beside ours), cannot draw from our `ChaCha8Rng` 0.9, evaluates whole generations and
+//! so overruns a budget, and has no bounds; what is needed here is one descent's update (above)
+//! plus the restart logic, on nalgebra 0.34.
+
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use serde::Deserialize;
+
+use super::{Evaluator, Solver, SolverOutput, StopReason};
+
+
+/// The restart strategy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Restarts {
+    /// Alternating large (doubling) and small populations (Hansen 2009).
+    #[default]
+    Bipop,
+    /// The population doubles at every restart (Auger & Hansen 2005).
+    Ipop,
+    /// One descent only.
+    None,
+}
+
+/// Settings of [`Cmaes`].
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CmaesSettings {
+    /// The restart strategy.
+    pub restarts: Restarts,
+    /// `lambda` of the first descent, at least 2; default `4 + floor(3 ln n)`.
+    pub population: Option<usize>,
+    /// The initial step size as a fraction of each variable's range, in (0, 1]; default 0.3.
+    pub sigma0: f64,
+}
+
+impl Default for CmaesSettings {
+    fn default() -> Self {
+        CmaesSettings {
+            restarts: Restarts::Bipop,
+            population: None,
+            sigma0: 0.3,
+        }
+    }
+}
+
+impl CmaesSettings {
+    /// Checks every setting's range; the error names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        if let Some(lambda) = self.population
+            && lambda < 2
+        {
+            return Err(format!("population: {lambda} must be at least 2"));
+        }
+        if !(self.sigma0 > 0.0 && self.sigma0 <= 1.0) {
+            return Err(format!("sigma0: {} must lie in (0, 1]", self.sigma0));
+        }
+        Ok(())
+    }
+
+    /// `lambda` of the first descent in `n` dimensions.
+    pub fn first_population(&self, n: usize) -> usize {
+        self.population.unwrap_or_else(|| default_population(n))
+    }
+}
+
+/// `4 + floor(3 ln n)` (tutorial, Table 1).
+pub fn default_population(n: usize) -> usize {
+    4 + (3.0 * (n as f64).ln()).floor() as usize
+}
+
+/// Why a descent ended (pycma's names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Termination {
+    /// `maxiter` generations.
+    MaxIter,
+    /// All `sigma sqrt(C_jj)` and `sigma p_c,j` below `tolx`.
+    TolX,
+    /// The current and recent best values within `tolfun`.
+    TolFun,
+    /// The recent best values within `tolfunhist`.
+    TolFunHist,
+    /// A step size grew `tolfacupx` times its start.
+    TolFacUpX,
+    /// `sigma / max D` grew `tolupsigma` times `sigma_0`.
+    TolUpSigma,
+    /// The condition of `C` exceeds `tolconditioncov`.
+    TolConditionCov,
+    /// A coordinate step of `0.2 sigma sqrt(C_jj)` leaves the mean unchanged.
+    NoEffectCoord,
+    /// A step of `0.1 sigma` along a principal axis leaves the mean unchanged.
+    NoEffectAxis,
+    /// The best and median values stopped improving.
+    TolStagnation,
+    /// A quarter of the population ties with the best for more than one generation.
+    TolFlatFitness,
+}
+
+/// The state of one descent, driven by [`Descent::ask`] and [`Descent::tell`] (pycma's
+/// ask-and-tell interface), on an unbounded genotype.
+#[derive(Debug, Clone)]
+pub struct Descent {
+    n: usize,
+    lambda: usize,
+    mu: usize,
+    /// All `lambda` weights, the last `lambda - mu` negative.
+    weights: Vec<f64>,
+    mueff: f64,
+    cc: f64,
+    cs: f64,
+    c1: f64,
+    cmu: f64,
+    damps: f64,
+    chi_n: f64,
+    mean: DVector<f64>,
+    sigma: f64,
+    sigma0: f64,
+    c: DMatrix<f64>,
+    b: DMatrix<f64>,
+    d: DVector<f64>,
+    /// `C^{-1/2} = B D^{-1} B^T`.
+    inv_sqrt_c: DMatrix<f64>,
+    pc: DVector<f64>,
+    ps: DVector<f64>,
+    generation: u64,
+    evaluations: u64,
+    eigen_evaluations: u64,
+    maxiter: f64,
+    /// Best values of recent generations, newest first (pycma's `fit.hist`).
+    hist: Vec<f64>,
+    /// Best and median values of every fifth generation, newest first.
+    hist_best: Vec<f64>,
+    hist_median: Vec<f64>,
+    /// The descent's best value and the evaluations when found.
+    best: (f64, u64),
+    flat_generations: u32,
+    /// The last generation's sorted values.
+    last_values: Vec<f64>,
+}
+
+impl Descent {
+    /// A descent from `mean` with step size `sigma` and population `lambda` (at least 2).
+    pub fn new(mean: &[f64], sigma: f64, lambda: usize) -> Descent {
+        let n = mean.len();
+        let nf = n as f64;
+        let lf = lambda as f64;
+        // Raw weights ln((lambda + 1) / 2) - ln i; positive ones sum to 1, negative to -1.
+        let raw: Vec<f64> = (1..=lambda)
+            .map(|i| ((lf + 1.0) / 2.0).ln() - (i as f64).ln())
+            .collect();
+        let mu = raw.iter().filter(|&&w| w > 0.0).count();
+        let positive: f64 = raw[..mu].iter().sum();
+        let mut weights: Vec<f64> = raw.iter().map(|w| w / positive).collect();
+        let mueff = 1.0 / weights[..mu].iter().map(|w| w * w).sum::<f64>();
+        let negative: f64 = weights[mu..].iter().sum();
+        if negative != 0.0 {
+            for w in &mut weights[mu..] {
+                *w /= -negative;
+            }
+        }
+        let cc = (4.0 + mueff / nf) / (nf + 4.0 + 2.0 * mueff / nf);
+        let cs = (mueff + 2.0) / (nf + mueff + 3.0);
+        let damps = 1.0 + 2.0 * (((mueff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + cs;
+        let c1 = (lf / 6.0).min(1.0) * 2.0 / ((nf + 1.3).powi(2) + mueff);
+        let cmu = (1.0 - c1).min(2.0 * (0.25 + mueff + 1.0 / mueff - 2.0) / ((nf + 2.0).powi(2) + mueff));
+        // pycma's finalize_negative_weights: sum w^- = -(1 + c1 / cmu), then two limits.
+        if mu < lambda && cmu > 0.0 {
+            let neg_sum = |w: &[f64]| -w[mu..].iter().sum::<f64>();
+            let sq: f64 = weights[mu..].iter().map(|w| w * w).sum();
+            let mueff_minus = neg_sum(&weights).powi(2) / sq;
+            let scale_to = |weights: &mut Vec<f64>, target: f64, only_down: bool| {
+                let current = neg_sum(weights);
+                if current > 0.0 && (!only_down || current > target) {
+                    let factor = target / current;
+                    for w in &mut weights[mu..] {
+                        *w *= factor;
+                    }
+                }
+            };
+            scale_to(&mut weights, 1.0 + c1 / cmu, false);
+            scale_to(&mut weights, (1.0 - c1 - cmu) / cmu / nf, true);
+            scale_to(&mut weights, 1.0 + 2.0 * mueff_minus / (mueff + 2.0), true);
+        }
+        Descent {
+            n,
+            lambda,
+            mu,
+            weights,
+            mueff,
+            cc,
+            cs,
+            c1,
+            cmu,
+            damps,
+            chi_n: nf.sqrt() * (1.0 - 1.0 / (4.0 * nf) + 1.0 / (21.0 * nf * nf)),
+            mean: DVector::from_column_slice(mean),
+            sigma,
+            sigma0: sigma,
+            c: DMatrix::identity(n, n),
+            b: DMatrix::identity(n, n),
+            d: DVector::from_element(n, 1.0),
+            inv_sqrt_c: DMatrix::identity(n, n),
+            pc: DVector::zeros(n),
+            ps: DVector::zeros(n),
+            generation: 0,
+            evaluations: 0,
+            eigen_evaluations: 0,
+            maxiter: (100.0 + 150.0 * (nf + 3.0).powi(2) / lf.sqrt()).floor(),
+            hist: Vec::new(),
+            hist_best: Vec::new(),
+            hist_median: Vec::new(),
+            best: (f64::INFINITY, 0),
+            flat_generations: 0,
+            last_values: Vec::new(),
+        }
+    }
+
+    /// Caps the generations of this descent (BIPOP's small regime).
+    pub fn limit_generations(&mut self, maxiter: f64) {
+        self.maxiter = self.maxiter.min(maxiter);
+    }
+
+    /// `lambda`.
+    pub fn population(&self) -> usize {
+        self.lambda
+    }
+
+    /// The weights (positive ones first), for checks against pycma.
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// The current mean.
+    pub fn mean(&self) -> &[f64] {
+        self.mean.as_slice()
+    }
+
+    /// The current step size.
+    pub fn sigma(&self) -> f64 {
+        self.sigma
+    }
+
+    /// Generations told so far.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// `lambda` new points `m + sigma B D z`, `z ~ N(0, I)`.
+    pub fn ask(&self, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
+        (0..self.lambda)
+            .map(|_| {
+                let z = DVector::from_fn(self.n, |_, _| rng.sample::<f64, _>(StandardNormal));
+                let y = &self.b * z.component_mul(&self.d);
+                (&self.mean + y * self.sigma).as_slice().to_vec()
+            })
+            .collect()
+    }
+
+    /// Updates the distribution from the asked points and their values (in any order).
+    pub fn tell(&mut self, points: &[Vec<f64>], values: &[f64]) {
+        let (n, nf) = (self.n, self.n as f64);
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+        self.generation += 1;
+        self.evaluations += points.len() as u64;
+        let sorted: Vec<f64> = order.iter().map(|&i| values[i]).collect();
+        if sorted[0] < self.best.0 {
+            self.best = (sorted[0], self.evaluations);
+        }
+
+        let old = self.mean.clone();
+        let y: Vec<DVector<f64>> = order
+            .iter()
+            .map(|&i| (DVector::from_column_slice(&points[i]) - &old) / self.sigma)
+            .collect();
+        let y_w = y[..self.mu]
+            .iter()
+            .zip(&self.weights)
+            .fold(DVector::zeros(n), |acc, (yi, w)| acc + yi * *w);
+        self.mean = &old + &y_w * self.sigma;
+
+        let cs = self.cs;
+        self.ps = &self.ps * (1.0 - cs)
+            + &self.inv_sqrt_c * &y_w * (cs * (2.0 - cs) * self.mueff).sqrt();
+        let g = self.generation as f64;
+        let ps_sq = self.ps.norm_squared() / (1.0 - (1.0 - cs).powf(2.0 * g));
+        let hsig = ps_sq / nf - 1.0 < 1.0 + 4.0 / (nf + 1.0);
+        let cc = self.cc;
+        self.pc = &self.pc * (1.0 - cc);
+        if hsig {
+            self.pc += &y_w * (cc * (2.0 - cc) * self.mueff).sqrt();
+        }
+        let c1a = self.c1 * (1.0 - if hsig { 0.0 } else { cc * (2.0 - cc) });
+        let weight_sum: f64 = self.weights.iter().sum();
+        // In place: C <- (1 - c1a - cmu sum w) C + c1 pc pc^T + cmu sum w°_i y_i y_i^T, the
+        // negative weights rescaled by the Mahalanobis norms under the old C.
+        self.c *= 1.0 - c1a - self.cmu * weight_sum;
+        self.c.ger(self.c1, &self.pc, &self.pc, 1.0);
+        let mut whitened = DVector::zeros(n);
+        for (yi, &w) in y.iter().zip(&self.weights) {
+            let w = if w >= 0.0 {
+                w
+            } else {
+                whitened.gemv(1.0, &self.inv_sqrt_c, yi, 0.0);
+                w * nf / (whitened.norm() + 1e-9).powi(2)
+            };
+            self.c.ger(self.cmu * w, yi, yi, 1.0);
+        }
+
+        let step = (cs / self.damps) * (self.ps.norm() / self.chi_n - 1.0);
+        self.sigma *= step.min(1.0).exp();
+
+        let gap = self.lambda as f64 / ((self.c1 + self.cmu) * nf * 10.0);
+        if (self.evaluations - self.eigen_evaluations) as f64 > gap {
+            self.decompose();
+        }
+
+        // Fitness histories (pycma's fit.hist, histbest, histmedian).
+        self.hist.insert(0, sorted[0]);
+        self.hist.truncate((10.0 + 30.0 * nf / self.lambda as f64).ceil() as usize);
+        if self.generation % 5 == 0 {
+            let i = sorted.len() / 2;
+            let median = if sorted.len() % 2 == 1 {
+                sorted[i]
+            } else {
+                0.5 * (sorted[i - 1] + sorted[i])
+            };
+            self.hist_best.insert(0, sorted[0]);
+            self.hist_median.insert(0, median);
+        }
+        if sorted[0] < sorted[(0.75 * sorted.len() as f64) as usize] {
+            self.flat_generations = 0;
+        } else {
+            self.flat_generations += 1;
+        }
+        self.last_values = sorted;
+    }
+
+    /// `C = B D^2 B^T` by nalgebra's symmetric eigendecomposition.
+    fn decompose(&mut self) {
+        self.eigen_evaluations = self.evaluations;
+        let symmetric = (&self.c + self.c.transpose()) * 0.5;
+        let eigen = SymmetricEigen::new(symmetric.clone());
+        self.b = eigen.eigenvectors;
+        self.d = eigen.eigenvalues.map(|v| v.max(f64::MIN_POSITIVE).sqrt());
+        let inv_d = DMatrix::from_diagonal(&self.d.map(|v| 1.0 / v));
+        self.inv_sqrt_c = &self.b * inv_d * self.b.transpose();
+        self.c = symmetric;
+    }
+
+    /// The first termination criterion that holds, if any (checked after [`Descent::tell`]).
+    pub fn stop(&self) -> Option<Termination> {
+        let n = self.n;
+        let nf = n as f64;
+        let g = self.generation;
+        if g == 0 {
+            return None;
+        }
+        if g as f64 >= self.maxiter {
+            return Some(Termination::MaxIter);
+        }
+        let sd: Vec<f64> = (0..n)
+            .map(|j| self.sigma * self.c[(j, j)].sqrt())
+            .collect();
+        if sd.iter().any(|&s| s > self.sigma0 * 1e3) {
+            return Some(Termination::TolFacUpX);
+        }
+        if sd.iter().all(|&s| s < 1e-11) && self.pc.iter().all(|p| (self.sigma * p).abs() < 1e-11)
+        {
+            return Some(Termination::TolX);
+        }
+        let range = |v: &[f64]| {
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                - v.iter().copied().fold(f64::INFINITY, f64::min)
+        };
+        let hist_range = range(&self.hist);
+        if range(&self.last_values) < 1e-11 && hist_range < 1e-11 {
+            return Some(Termination::TolFun);
+        }
+        if self.hist.len() > 9 && hist_range < 1e-12 {
+            return Some(Termination::TolFunHist);
+        }
+        let tolstagnation = (100.0 + 100.0 * nf.powf(1.5) / self.lambda as f64).floor();
+        let l = (tolstagnation / 10.0).max(self.hist_best.len() as f64 / 10.0) as usize;
+        if l as u64 <= g
+            && g as f64 > nf * (5.0 + 100.0 / self.lambda as f64)
+            && (self.evaluations - self.best.1) as f64 / self.lambda as f64 > tolstagnation / 2.0
+            && self.hist_best.len() > 100
+            && 2 * l < self.hist_best.len()
+            && median(&self.hist_median[..l]) >= median(&self.hist_median[l..2 * l])
+            && median(&self.hist_best[..l]) >= median(&self.hist_best[l..2 * l])
+        {
+            return Some(Termination::TolStagnation);
+        }
+        let d_max = self.d.max();
+        if self.sigma / d_max > self.sigma0 * 1e20 {
+            return Some(Termination::TolUpSigma);
+        }
+        if (0..n).any(|j| self.mean[j] == self.mean[j] + 0.2 * sd[j]) {
+            return Some(Termination::NoEffectCoord);
+        }
+        let i = (g % n as u64) as usize;
+        let axis = self.b.column(i) * (0.1 * self.sigma * self.d[i]);
+        if (0..n).all(|j| self.mean[j] == self.mean[j] + axis[j]) {
+            return Some(Termination::NoEffectAxis);
+        }
+        if d_max > 1e7 * self.d.min() {
+            return Some(Termination::TolConditionCov);
+        }
+        if self.flat_generations > 1 {
+            return Some(Termination::TolFlatFitness);
+        }
+        None
+    }
+}
+
+fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let i = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[i]
+    } else {
+        0.5 * (v[i - 1] + v[i])
+    }
+}
+
+/// pycma's `BoxConstraintsLinQuadTransformation` for the bounds `[0, 1]` (margins `0.05`): the
+/// identity on `[0.05, 0.95]`, quadratic to `0` at `-0.05` and to `1` at `1.05`, periodic with
+/// period `2.2` (reflected) beyond.
+pub fn box_transform(y: f64) -> f64 {
+    const LB: f64 = 0.0;
+    const UB: f64 = 1.0;
+    const AL: f64 = 0.05;
+    const AU: f64 = 0.05;
+    let mut y = y;
+    if y < LB - 2.0 * AL - (UB - LB) / 2.0 || y > UB + 2.0 * AU + (UB - LB) / 2.0 {
+        let r = 2.0 * (UB - LB + AL + AU);
+        let s = LB - 2.0 * AL - (UB - LB) / 2.0;
+        y -= r * ((y - s) / r).floor();
+    }
+    if y > UB + AU {
+        y -= 2.0 * (y - UB - AU);
+    }
+    if y < LB - AL {
+        y += 2.0 * (LB - AL - y);
+    }
+    if y < LB + AL {
+        y = LB + (y - (LB - AL)).powi(2) / 4.0 / AL;
+    }
+    if y > UB - AU {
+        y = UB - (y - (UB + AU)).powi(2) / 4.0 / AU;
+    }
+    y
+}
+
+/// CMA-ES with restarts in the bounds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cmaes {
+    /// Its settings.
+    pub settings: CmaesSettings,
+}
+
+impl Solver for Cmaes {
+    /// The first descent starts from `starts[0]` (clamped into the box) when given; every other
+    /// descent from a uniform random point. Every evaluation goes through the [`Evaluator`],
+    /// checked first, so a run stops on exactly its budget, mid-generation if need be.
+    /// Candidates: the evaluator's best, then the best point of each descent, best first.
+    fn solve(
+        &self,
+        evaluator: &mut Evaluator<'_>,
+        rng: &mut ChaCha8Rng,
+        starts: &[Vec<f64>],
+    ) -> SolverOutput {
+        let s = &self.settings;
+        let problem = evaluator.problem();
+        let (lower, upper) = (problem.lower().to_vec(), problem.upper().to_vec());
+        let n = lower.len();
+        let to_box = |u: &[f64]| -> Vec<f64> {
+            u.iter()
+                .zip(lower.iter().zip(&upper))
+                .map(|(&u, (&lo, &hi))| (lo + box_transform(u) * (hi - lo)).clamp(lo, hi))
+                .collect()
+        };
+        let lambda0 = s.first_population(n);
+        let mut pool: Vec<(f64, Vec<f64>)> = Vec::new();
+        let (mut small_evaluations, mut large_evaluations) = (0u64, 0u64);
+        let (mut run, mut small_runs) = (0u32, 0u32);
+        let mut stop = StopReason::Budget;
+        'restarts: while !evaluator.exhausted() {
+            let mean: Vec<f64> = match (run, starts.first()) {
+                (0, Some(start)) => problem
+                    .clamp(start)
+                    .iter()
+                    .zip(lower.iter().zip(&upper))
+                    .map(|(&x, (&lo, &hi))| (x - lo) / (hi - lo))
+                    .collect(),
+                _ => (0..n).map(|_| rng.random::<f64>()).collect(),
+            };
+            let large_exponent = run.saturating_sub(small_runs) as i32;
+            let (lambda, sigma, small, cap) = match s.restarts {
+                Restarts::None if run > 0 => {
+                    stop = StopReason::Converged;
+                    break;
+                }
+                Restarts::None => (lambda0, s.sigma0, true, None),
+                Restarts::Ipop => (lambda0 << run.min(30), s.sigma0, false, None),
+                Restarts::Bipop if run == 0 => (lambda0, s.sigma0, true, None),
+                Restarts::Bipop if small_evaluations < large_evaluations.max(1) => {
+                    small_runs += 1;
+                    let exponent = run.saturating_sub(small_runs) as i32;
+                    let u: f64 = rng.random();
+                    let u2: f64 = rng.random();
+                    let multiplier = 2f64.powi(exponent);
+                    let lambda = ((lambda0 as f64 * multiplier.powf(u2 * u2)) as usize).max(2);
+                    let sigma = s.sigma0 * 0.01f64.powf(u);
+                    let cap = 0.5 * large_evaluations as f64 / lambda as f64;
+                    (lambda, sigma, true, Some(cap))
+                }
+                Restarts::Bipop => (lambda0 << large_exponent.min(30), s.sigma0, false, None),
+            };
+            let mut descent = Descent::new(&mean, sigma, lambda);
+            if let Some(cap) = cap {
+                descent.limit_generations(cap);
+            }
+            let used_before = evaluator.used();
+            let mut best: Option<(f64, Vec<f64>)> = None;
+            loop {
+                let points = descent.ask(rng);
+                let mut values = Vec::with_capacity(points.len());
+                for u in &points {
+                    if evaluator.exhausted() {
+                        break;
+                    }
+                    let x = to_box(u);
+                    let value = evaluator.value(&x);
+                    if best.as_ref().is_none_or(|(b, _)| value < *b) {
+                        best = Some((value, x));
+                    }
+                    values.push(value);
+                }
+                if values.len() < points.len() {
+                    pool.extend(best);
+                    break 'restarts;
+                }
+                descent.tell(&points, &values);
+                if descent.stop().is_some() {
+                    break;
+                }
+            }
+            pool.extend(best);
+            let used = evaluator.used() - used_before;
+            if small {
+                small_evaluations += used;
+            } else {
+                large_evaluations += used;
+            }
+            run += 1;
+        }
+        let candidates = super::nelder_mead::distinct_candidates(evaluator.best().map(|(_, z)| z), pool);
+        SolverOutput { stop, candidates }
+    }
+}
