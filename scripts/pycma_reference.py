@@ -33,3 +33,18 @@ for name, f in FUNCTIONS.items():
         es.optimize(f)
         counts.append(es.result.evaluations if es.result.fbest <= 1e-8 else float("inf"))
     print(f"{name}: median {statistics.median(counts)} evaluations; runs {counts}")
+
+# tests/cmaes.rs `box_transform_is_pycmas`: pycma's BoxConstraintsLinQuadTransformation on [0, 1].
+from cma.transformations import BoxConstraintsLinQuadTransformation
+
+points = [-3.7, -1.2, -0.6, -0.1, -0.05, -0.02, 0.0, 0.03, 0.05, 0.5, 0.95, 0.97, 1.0, 1.04,
+          1.05, 1.08, 1.6, 2.3, 5.55]
+tf = BoxConstraintsLinQuadTransformation([[0, 1]])
+print("box transform on [0, 1]:", [float(v) for v in tf(points)])
+
+# tests/cmaes.rs `constants_are_pycmas`: n = 20, lambda = 12 (pycma's CMAParameters docstring).
+es = cma.CMAEvolutionStrategy(20 * [0.1], 1, {"popsize": 12, "verbose": -9})
+es.ask()  # the step-size adaptation initializes on the first ask
+print("n = 20, lambda = 12: mueff", es.sp.weights.mueff, "cc", es.sp.cc, "cs",
+      es.adapt_sigma.cs, "c1", es.sp.c1, "cmu", es.sp.cmu, "damps", es.adapt_sigma.damps)
+print("weights", list(es.sp.weights))

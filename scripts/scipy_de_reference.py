@@ -4,7 +4,7 @@
 scipy's defaults (popsize 15 per variable, mutation (0.5, 1) dithered per generation,
 recombination 0.7, Latin-hypercube init, updating 'immediate') with polish=False and tol=0
 (no convergence stop), on [-5, 5]^6: the number of the evaluation that first reaches
-f <= target, over seeds 1..11, for each strategy tests/de.rs checks.
+f <= target (at most 3e5 evaluations), over seeds 1..11, for each case tests/de.rs checks.
 
     pip install scipy numpy && python3 scripts/scipy_de_reference.py
 """
@@ -12,14 +12,16 @@ import statistics
 
 import numpy as np
 import scipy
-from scipy.optimize import differential_evolution, rosen
+from scipy.optimize import differential_evolution
 
+# sum_i 1e6^(i / (n - 1)) x_i^2 on 6 variables (condition 1e6, as pycma's ff.elli)
+ELLIPSOID_SCALES = 1e6 ** (np.arange(6) / 5.0)
 FUNCTIONS = {
     "sphere": (lambda x: float(np.sum(np.square(x))), 1e-8),
-    "rosenbrock": (lambda x: float(rosen(x)), 1e-6),
+    "ellipsoid": (lambda x: float(np.sum(ELLIPSOID_SCALES * np.square(x))), 1e-8),
 }
 CASES = [
-    ("best1bin", "immediate", ["sphere", "rosenbrock"]),
+    ("best1bin", "immediate", ["sphere", "ellipsoid"]),
     ("best1bin", "deferred", ["sphere"]),
     ("rand1bin", "immediate", ["sphere"]),
     ("currenttobest1bin", "immediate", ["sphere"]),
@@ -43,7 +45,7 @@ def evaluations_to_target(f, target, strategy, updating, seed):
 
     try:
         differential_evolution(counted, 6 * [(-5.0, 5.0)], strategy=strategy, updating=updating,
-                               maxiter=100000, tol=0, polish=False, rng=seed)
+                               maxiter=300000 // 90, tol=0, polish=False, rng=seed)
     except Reached:
         return count
     return float("inf")

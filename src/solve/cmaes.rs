@@ -284,6 +284,11 @@ impl Descent {
         &self.weights
     }
 
+    /// `(mu_eff, c_c, c_s, c_1, c_mu, d_s)`, for checks against pycma.
+    pub fn constants(&self) -> (f64, f64, f64, f64, f64, f64) {
+        (self.mueff, self.cc, self.cs, self.c1, self.cmu, self.damps)
+    }
+
     /// The current mean.
     pub fn mean(&self) -> &[f64] {
         self.mean.as_slice()
@@ -508,6 +513,21 @@ pub fn box_transform(y: f64) -> f64 {
     y
 }
 
+/// The inverse of [`box_transform`] on `[0, 1]`: the genotype in `[-0.05, 1.05]` of a point of
+/// the box (pycma maps its `x0` to the genotype the same way).
+pub fn box_transform_inverse(y: f64) -> f64 {
+    const AL: f64 = 0.05;
+    const AU: f64 = 0.05;
+    let y = y.clamp(0.0, 1.0);
+    if y < AL {
+        -AL + 2.0 * (AL * y).sqrt()
+    } else if y > 1.0 - AU {
+        1.0 + AU - 2.0 * (AU * (1.0 - y)).sqrt()
+    } else {
+        y
+    }
+}
+
 /// CMA-ES with restarts in the bounds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cmaes {
@@ -516,7 +536,8 @@ pub struct Cmaes {
 }
 
 impl Solver for Cmaes {
-    /// The first descent starts from `starts[0]` (clamped into the box) when given; every other
+    /// The first descent starts from `starts[0]` (clamped into the box, mapped to its genotype by
+    /// [`box_transform_inverse`]) when given; every other
     /// descent from a uniform random point. Every evaluation goes through the [`Evaluator`],
     /// checked first, so a run stops on exactly its budget, mid-generation if need be.
     /// Candidates: the evaluator's best, then the best point of each descent, best first.
@@ -547,7 +568,7 @@ impl Solver for Cmaes {
                     .clamp(start)
                     .iter()
                     .zip(lower.iter().zip(&upper))
-                    .map(|(&x, (&lo, &hi))| (x - lo) / (hi - lo))
+                    .map(|(&x, (&lo, &hi))| box_transform_inverse((x - lo) / (hi - lo)))
                     .collect(),
                 _ => (0..n).map(|_| rng.random::<f64>()).collect(),
             };
