@@ -116,7 +116,9 @@ fn evaluations_to_target(f: fn(&[f64]) -> f64, seed: u64) -> u64 {
 }
 
 fn median_evaluations(f: fn(&[f64]) -> f64) -> u64 {
-    let mut counts: Vec<u64> = (1..=11).map(|seed| evaluations_to_target(f, seed)).collect();
+    let mut counts: Vec<u64> = (1..=11)
+        .map(|seed| evaluations_to_target(f, seed))
+        .collect();
     counts.sort_unstable();
     counts[5]
 }
@@ -187,7 +189,12 @@ fn one_descent_without_restarts_converges_and_restarts_use_the_whole_budget() {
     assert_eq!(outcome.stop, StopReason::Converged);
     assert!(outcome.evaluations < 1_000_000, "{}", outcome.evaluations);
     // With restarts the same budget is spent, and more descents find no worse.
-    let bipop = run(&cmaes(CmaesSettings::default()), &problem, outcome.evaluations * 4, &mut rng(3));
+    let bipop = run(
+        &cmaes(CmaesSettings::default()),
+        &problem,
+        outcome.evaluations * 4,
+        &mut rng(3),
+    );
     assert_eq!(bipop.stop, StopReason::Budget);
     assert_eq!(bipop.evaluations, outcome.evaluations * 4);
 }
@@ -276,7 +283,11 @@ fn box_transform_inverse_inverts_it_on_the_box() {
         let y = i as f64 / 1000.0;
         let x = box_transform_inverse(y);
         assert!((-0.05..=1.05).contains(&x));
-        assert!((box_transform(x) - y).abs() < 1e-12, "{y} -> {x} -> {}", box_transform(x));
+        assert!(
+            (box_transform(x) - y).abs() < 1e-12,
+            "{y} -> {x} -> {}",
+            box_transform(x)
+        );
     }
 }
 
@@ -289,7 +300,9 @@ fn print_evaluations_to_1e_8() {
         ("ellipsoid", ellipsoid),
         ("rosenbrock", rosenbrock),
     ] {
-        let counts: Vec<u64> = (1..=11).map(|seed| evaluations_to_target(f, seed)).collect();
+        let counts: Vec<u64> = (1..=11)
+            .map(|seed| evaluations_to_target(f, seed))
+            .collect();
         println!("{name}: median {}; runs {counts:?}", median_evaluations(f));
     }
 }

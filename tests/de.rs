@@ -41,7 +41,12 @@ fn ellipsoid(x: &[f64]) -> f64 {
 }
 
 /// The number of the evaluation that first reaches `f <= target` on `[-5, 5]^6`.
-fn evaluations_to_target(settings: &DeSettings, f: fn(&[f64]) -> f64, target: f64, seed: u64) -> u64 {
+fn evaluations_to_target(
+    settings: &DeSettings,
+    f: fn(&[f64]) -> f64,
+    target: f64,
+    seed: u64,
+) -> u64 {
     let (lower, upper) = ([-5.0; 6], [5.0; 6]);
     let mut count = 0u64;
     let mut reached = None;
@@ -74,14 +79,50 @@ fn median_evaluations(settings: &DeSettings, f: fn(&[f64]) -> f64, target: f64) 
 #[test]
 fn evaluations_to_a_target_match_scipys() {
     let cases = [
-        (Strategy::Best1bin, Updating::Immediate, "sphere", sphere as fn(&[f64]) -> f64, 1e-8, 5676.0),
-        (Strategy::Best1bin, Updating::Immediate, "ellipsoid", ellipsoid, 1e-8, 8084.0),
-        (Strategy::Best1bin, Updating::Deferred, "sphere", sphere, 1e-8, 7493.0),
-        (Strategy::Rand1bin, Updating::Immediate, "sphere", sphere, 1e-8, 15527.0),
-        (Strategy::Currenttobest1bin, Updating::Immediate, "sphere", sphere, 1e-8, 6935.0),
+        (
+            Strategy::Best1bin,
+            Updating::Immediate,
+            "sphere",
+            sphere as fn(&[f64]) -> f64,
+            1e-8,
+            5676.0,
+        ),
+        (
+            Strategy::Best1bin,
+            Updating::Immediate,
+            "ellipsoid",
+            ellipsoid,
+            1e-8,
+            8084.0,
+        ),
+        (
+            Strategy::Best1bin,
+            Updating::Deferred,
+            "sphere",
+            sphere,
+            1e-8,
+            7493.0,
+        ),
+        (
+            Strategy::Rand1bin,
+            Updating::Immediate,
+            "sphere",
+            sphere,
+            1e-8,
+            15527.0,
+        ),
+        (
+            Strategy::Currenttobest1bin,
+            Updating::Immediate,
+            "sphere",
+            sphere,
+            1e-8,
+            6935.0,
+        ),
     ];
     for (strategy, updating, name, f, target, scipy) in cases {
         let ours = median_evaluations(&scipy_like(strategy, updating), f, target);
+        println!("{strategy:?}/{updating:?} {name}: median {ours}, scipy {scipy}");
         assert!(
             ours <= 1.1 * scipy && ours >= scipy / 1.1,
             "{strategy:?}/{updating:?} {name}: median {ours} evaluations, scipy {scipy}"
@@ -119,7 +160,11 @@ fn same_seed_gives_the_same_run_and_another_seed_another_design() {
 #[test]
 fn budget_is_met_exactly_and_reported_exactly() {
     // Inside the initial population (90), at its end, inside generations.
-    for strategy in [Strategy::Best1bin, Strategy::Rand1bin, Strategy::Currenttobest1bin] {
+    for strategy in [
+        Strategy::Best1bin,
+        Strategy::Rand1bin,
+        Strategy::Currenttobest1bin,
+    ] {
         for updating in [Updating::Immediate, Updating::Deferred] {
             let settings = DeSettings {
                 strategy,
@@ -165,9 +210,29 @@ fn validation_rejects_each_setting_at_its_edge() {
         let err = s.validate().expect_err(field);
         assert!(err.starts_with(&format!("{field}: ")), "{err}");
     };
-    bad(DeSettings { population: 0, ..ok.clone() }, "population");
-    assert!(DeSettings { population: 1, ..ok.clone() }.validate().is_ok());
-    assert_eq!(DeSettings { population: 1, ..ok.clone() }.members(3), 5);
+    bad(
+        DeSettings {
+            population: 0,
+            ..ok.clone()
+        },
+        "population",
+    );
+    assert!(
+        DeSettings {
+            population: 1,
+            ..ok.clone()
+        }
+        .validate()
+        .is_ok()
+    );
+    assert_eq!(
+        DeSettings {
+            population: 1,
+            ..ok.clone()
+        }
+        .members(3),
+        5
+    );
     for m in [
         Mutation::Constant(2.0),
         Mutation::Constant(-1e-12),
@@ -177,20 +242,62 @@ fn validation_rejects_each_setting_at_its_edge() {
         Mutation::Dither([-0.1, 1.0]),
         Mutation::Dither([0.5, 2.0]),
     ] {
-        bad(DeSettings { mutation: m, ..ok.clone() }, "mutation");
+        bad(
+            DeSettings {
+                mutation: m,
+                ..ok.clone()
+            },
+            "mutation",
+        );
     }
-    for m in [Mutation::Constant(0.0), Mutation::Constant(1.999), Mutation::Dither([0.0, 1.999])] {
-        assert!(DeSettings { mutation: m, ..ok.clone() }.validate().is_ok());
+    for m in [
+        Mutation::Constant(0.0),
+        Mutation::Constant(1.999),
+        Mutation::Dither([0.0, 1.999]),
+    ] {
+        assert!(
+            DeSettings {
+                mutation: m,
+                ..ok.clone()
+            }
+            .validate()
+            .is_ok()
+        );
     }
     for cr in [-1e-12, 1.000_000_1, f64::NAN] {
-        bad(DeSettings { recombination: cr, ..ok.clone() }, "recombination");
+        bad(
+            DeSettings {
+                recombination: cr,
+                ..ok.clone()
+            },
+            "recombination",
+        );
     }
     for cr in [0.0, 1.0] {
-        assert!(DeSettings { recombination: cr, ..ok.clone() }.validate().is_ok());
+        assert!(
+            DeSettings {
+                recombination: cr,
+                ..ok.clone()
+            }
+            .validate()
+            .is_ok()
+        );
     }
     for v in [-1e-12, f64::INFINITY, f64::NAN] {
-        bad(DeSettings { tol: v, ..ok.clone() }, "tol");
-        bad(DeSettings { atol: v, ..ok.clone() }, "atol");
+        bad(
+            DeSettings {
+                tol: v,
+                ..ok.clone()
+            },
+            "tol",
+        );
+        bad(
+            DeSettings {
+                atol: v,
+                ..ok.clone()
+            },
+            "atol",
+        );
     }
 }
 
@@ -210,7 +317,11 @@ fn manifest_reads_de_tables_and_names_a_bad_field() {
     }
     let bad = "name = \"m\"\n[[solver]]\nkind = \"de\"\nrecombination = 1.5\n";
     let err = manifest::parse(Path::new("m.toml"), bad).unwrap_err();
-    assert_eq!(err.field.as_deref(), Some("solver[0].recombination"), "{err}");
+    assert_eq!(
+        err.field.as_deref(),
+        Some("solver[0].recombination"),
+        "{err}"
+    );
     assert_eq!(err.location.map(|l| l.0), Some(4), "{err}");
     let bad = "name = \"m\"\n[[solver]]\nkind = \"de\"\nstrategy = \"best2bin\"\n";
     let err = manifest::parse(Path::new("m.toml"), bad).unwrap_err();

@@ -49,7 +49,10 @@ fn draws_are_uniform_in_the_bounds() {
         let mean = points.iter().map(|p| p[j]).sum::<f64>() / n as f64;
         let var = points.iter().map(|p| (p[j] - mean).powi(2)).sum::<f64>() / n as f64;
         let sd = (hi - lo) / 12f64.sqrt();
-        assert!((mean - 0.5 * (lo + hi)).abs() < 4.0 * sd / (n as f64).sqrt(), "{j}: {mean}");
+        assert!(
+            (mean - 0.5 * (lo + hi)).abs() < 4.0 * sd / (n as f64).sqrt(),
+            "{j}: {mean}"
+        );
         assert!((var / (sd * sd) - 1.0).abs() < 0.03, "{j}: {var}");
         assert!(points.iter().all(|p| p[j] >= lo && p[j] <= hi));
     }

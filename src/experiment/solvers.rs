@@ -77,12 +77,9 @@ pub fn specs(
             "sqp" => SolverKind::Sqp(settings(&ctx, i, entry, SqpSettings::validate)?),
             "de" => SolverKind::De(settings(&ctx, i, entry, DeSettings::validate)?),
             "cmaes" => SolverKind::Cmaes(settings(&ctx, i, entry, CmaesSettings::validate)?),
-            "random_search" => SolverKind::RandomSearch(settings(
-                &ctx,
-                i,
-                entry,
-                RandomSearchSettings::validate,
-            )?),
+            "random_search" => {
+                SolverKind::RandomSearch(settings(&ctx, i, entry, RandomSearchSettings::validate)?)
+            }
             "chain" => chain(&ctx, i, entry, entries)?,
             other => unreachable!("the manifest admits only known kinds, not {other}"),
         };

@@ -62,7 +62,6 @@ use serde::Deserialize;
 
 use super::{Evaluator, Solver, SolverOutput, StopReason};
 
-
 /// The restart strategy.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -216,7 +215,8 @@ impl Descent {
         let cs = (mueff + 2.0) / (nf + mueff + 3.0);
         let damps = 1.0 + 2.0 * (((mueff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + cs;
         let c1 = (lf / 6.0).min(1.0) * 2.0 / ((nf + 1.3).powi(2) + mueff);
-        let cmu = (1.0 - c1).min(2.0 * (0.25 + mueff + 1.0 / mueff - 2.0) / ((nf + 2.0).powi(2) + mueff));
+        let cmu =
+            (1.0 - c1).min(2.0 * (0.25 + mueff + 1.0 / mueff - 2.0) / ((nf + 2.0).powi(2) + mueff));
         // pycma's finalize_negative_weights: sum w^- = -(1 + c1 / cmu), then two limits.
         if mu < lambda && cmu > 0.0 {
             let neg_sum = |w: &[f64]| -w[mu..].iter().sum::<f64>();
@@ -339,8 +339,8 @@ impl Descent {
         self.mean = &old + &y_w * self.sigma;
 
         let cs = self.cs;
-        self.ps = &self.ps * (1.0 - cs)
-            + &self.inv_sqrt_c * &y_w * (cs * (2.0 - cs) * self.mueff).sqrt();
+        self.ps =
+            &self.ps * (1.0 - cs) + &self.inv_sqrt_c * &y_w * (cs * (2.0 - cs) * self.mueff).sqrt();
         let g = self.generation as f64;
         let ps_sq = self.ps.norm_squared() / (1.0 - (1.0 - cs).powf(2.0 * g));
         let hsig = ps_sq / nf - 1.0 < 1.0 + 4.0 / (nf + 1.0);
@@ -376,7 +376,8 @@ impl Descent {
 
         // Fitness histories (pycma's fit.hist, histbest, histmedian).
         self.hist.insert(0, sorted[0]);
-        self.hist.truncate((10.0 + 30.0 * nf / self.lambda as f64).ceil() as usize);
+        self.hist
+            .truncate((10.0 + 30.0 * nf / self.lambda as f64).ceil() as usize);
         if self.generation % 5 == 0 {
             let i = sorted.len() / 2;
             let median = if sorted.len() % 2 == 1 {
@@ -418,14 +419,11 @@ impl Descent {
         if g as f64 >= self.maxiter {
             return Some(Termination::MaxIter);
         }
-        let sd: Vec<f64> = (0..n)
-            .map(|j| self.sigma * self.c[(j, j)].sqrt())
-            .collect();
+        let sd: Vec<f64> = (0..n).map(|j| self.sigma * self.c[(j, j)].sqrt()).collect();
         if sd.iter().any(|&s| s > self.sigma0 * 1e3) {
             return Some(Termination::TolFacUpX);
         }
-        if sd.iter().all(|&s| s < 1e-11) && self.pc.iter().all(|p| (self.sigma * p).abs() < 1e-11)
-        {
+        if sd.iter().all(|&s| s < 1e-11) && self.pc.iter().all(|p| (self.sigma * p).abs() < 1e-11) {
             return Some(Termination::TolX);
         }
         let range = |v: &[f64]| {
@@ -632,7 +630,8 @@ impl Solver for Cmaes {
             }
             run += 1;
         }
-        let candidates = super::nelder_mead::distinct_candidates(evaluator.best().map(|(_, z)| z), pool);
+        let candidates =
+            super::nelder_mead::distinct_candidates(evaluator.best().map(|(_, z)| z), pool);
         SolverOutput { stop, candidates }
     }
 }

@@ -237,7 +237,12 @@ impl Population {
         }
         let s = self.energies.len() as f64;
         let mean = self.energies.iter().sum::<f64>() / s;
-        let variance = self.energies.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / s;
+        let variance = self
+            .energies
+            .iter()
+            .map(|e| (e - mean).powi(2))
+            .sum::<f64>()
+            / s;
         variance.sqrt() <= atol + tol * mean.abs()
     }
 }

@@ -52,8 +52,7 @@ impl Solver for RandomSearch {
             };
             let value = evaluator.value(&z);
             let worst_kept = kept.last().map_or(f64::INFINITY, |(v, _)| *v);
-            if (kept.len() < CANDIDATES || value < worst_kept)
-                && !kept.iter().any(|(_, k)| *k == z)
+            if (kept.len() < CANDIDATES || value < worst_kept) && !kept.iter().any(|(_, k)| *k == z)
             {
                 let at = kept.partition_point(|(v, _)| *v <= value);
                 kept.insert(at, (value, z));
