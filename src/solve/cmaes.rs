@@ -308,9 +308,12 @@ impl Descent {
     pub fn ask(&self, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
         (0..self.lambda)
             .map(|_| {
-                let z = DVector::from_fn(self.n, |_, _| rng.sample::<f64, _>(StandardNormal));
-                let y = &self.b * z.component_mul(&self.d);
-                (&self.mean + y * self.sigma).as_slice().to_vec()
+                let dz = DVector::from_fn(self.n, |i, _| {
+                    self.d[i] * rng.sample::<f64, _>(StandardNormal)
+                });
+                let mut x = self.mean.clone();
+                x.gemv(self.sigma, &self.b, &dz, 1.0);
+                x.as_slice().to_vec()
             })
             .collect()
     }
@@ -327,20 +330,20 @@ impl Descent {
             self.best = (sorted[0], self.evaluations);
         }
 
-        let old = self.mean.clone();
         let y: Vec<DVector<f64>> = order
             .iter()
-            .map(|&i| (DVector::from_column_slice(&points[i]) - &old) / self.sigma)
+            .map(|&i| (DVector::from_column_slice(&points[i]) - &self.mean) / self.sigma)
             .collect();
-        let y_w = y[..self.mu]
-            .iter()
-            .zip(&self.weights)
-            .fold(DVector::zeros(n), |acc, (yi, w)| acc + yi * *w);
-        self.mean = &old + &y_w * self.sigma;
+        let mut y_w = DVector::zeros(n);
+        for (yi, &w) in y[..self.mu].iter().zip(&self.weights) {
+            y_w.axpy(w, yi, 1.0);
+        }
+        self.mean.axpy(self.sigma, &y_w, 1.0);
 
         let cs = self.cs;
-        self.ps =
-            &self.ps * (1.0 - cs) + &self.inv_sqrt_c * &y_w * (cs * (2.0 - cs) * self.mueff).sqrt();
+        self.ps *= 1.0 - cs;
+        let coefficient = (cs * (2.0 - cs) * self.mueff).sqrt();
+        self.ps.gemv(coefficient, &self.inv_sqrt_c, &y_w, 1.0);
         let g = self.generation as f64;
         let ps_sq = self.ps.norm_squared() / (1.0 - (1.0 - cs).powf(2.0 * g));
         let hsig = ps_sq / nf - 1.0 < 1.0 + 4.0 / (nf + 1.0);
@@ -378,7 +381,7 @@ impl Descent {
         self.hist.insert(0, sorted[0]);
         self.hist
             .truncate((10.0 + 30.0 * nf / self.lambda as f64).ceil() as usize);
-        if self.generation % 5 == 0 {
+        if self.generation.is_multiple_of(5) {
             let i = sorted.len() / 2;
             let median = if sorted.len() % 2 == 1 {
                 sorted[i]
@@ -403,8 +406,12 @@ impl Descent {
         let eigen = SymmetricEigen::new(symmetric.clone());
         self.b = eigen.eigenvectors;
         self.d = eigen.eigenvalues.map(|v| v.max(f64::MIN_POSITIVE).sqrt());
-        let inv_d = DMatrix::from_diagonal(&self.d.map(|v| 1.0 / v));
-        self.inv_sqrt_c = &self.b * inv_d * self.b.transpose();
+        let mut b_over_d = self.b.clone();
+        for (mut column, d) in b_over_d.column_iter_mut().zip(self.d.iter()) {
+            column /= *d;
+        }
+        self.inv_sqrt_c
+            .gemm(1.0, &b_over_d, &self.b.transpose(), 0.0);
         self.c = symmetric;
     }
 
@@ -491,7 +498,8 @@ pub fn box_transform(y: f64) -> f64 {
     const AL: f64 = 0.05;
     const AU: f64 = 0.05;
     let mut y = y;
-    if y < LB - 2.0 * AL - (UB - LB) / 2.0 || y > UB + 2.0 * AU + (UB - LB) / 2.0 {
+    let invertible = LB - 2.0 * AL - (UB - LB) / 2.0..=UB + 2.0 * AU + (UB - LB) / 2.0;
+    if !invertible.contains(&y) {
         let r = 2.0 * (UB - LB + AL + AU);
         let s = LB - 2.0 * AL - (UB - LB) / 2.0;
         y -= r * ((y - s) / r).floor();
