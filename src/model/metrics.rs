@@ -138,23 +138,7 @@ pub fn sweep(objective: &Objective, x: &Design, points: usize) -> Sweep {
     let linkage = Linkage::new(vehicle, x, objective.configuration());
     let points = points.max(2);
     let max_inner = vehicle.max_inner_deg;
-    let left = (0..points)
-        .map(|j| {
-            let left_deg = max_inner * j as f64 / (points - 1) as f64;
-            let (pose, right_deg) = pose_at(&linkage, left_deg);
-            let inner_deg = left_deg;
-            let ackermann_outer_deg = ackermann_deg(objective, inner_deg);
-            finish_point(
-                &linkage,
-                &pose,
-                left_deg,
-                right_deg,
-                inner_deg,
-                right_deg,
-                ackermann_outer_deg,
-            )
-        })
-        .collect();
+    let left = left_sweep(objective, x, points);
     let march = RightTurn::march(&linkage, max_inner);
     let reach = march.reach_deg.clamp(0.0, max_inner);
     let mut from = 0;
@@ -181,6 +165,31 @@ pub fn sweep(objective: &Objective, x: &Design, points: usize) -> Sweep {
         right,
         right_locks,
     }
+}
+
+/// The left-turn sweep alone: `points` (at least 2) values of `delta_i` evenly spaced on
+/// `[0, delta_i,max]` (the left half of [`sweep`]).
+pub fn left_sweep(objective: &Objective, x: &Design, points: usize) -> Vec<SweepPoint> {
+    let linkage = Linkage::new(objective.vehicle(), x, objective.configuration());
+    let points = points.max(2);
+    let max_inner = objective.vehicle().max_inner_deg;
+    (0..points)
+        .map(|j| {
+            let left_deg = max_inner * j as f64 / (points - 1) as f64;
+            let (pose, right_deg) = pose_at(&linkage, left_deg);
+            let inner_deg = left_deg;
+            let ackermann_outer_deg = ackermann_deg(objective, inner_deg);
+            finish_point(
+                &linkage,
+                &pose,
+                left_deg,
+                right_deg,
+                inner_deg,
+                right_deg,
+                ackermann_outer_deg,
+            )
+        })
+        .collect()
 }
 
 /// The metrics of a design (SPEC §3) on a sweep of `points` points per turning direction.

@@ -11,6 +11,7 @@ pub mod kinematics;
 pub mod metrics;
 pub mod objective;
 pub mod reference;
+pub mod sweep_error;
 pub mod vehicle;
 
 pub use design::{Configuration, Design, N_VARS, VARIABLE_NAMES};

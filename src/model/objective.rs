@@ -162,6 +162,8 @@ pub struct Objective {
     /// `|cos mu| <= cos(mu_min)`.
     transmission_cos_limit: Option<f64>,
     track_ratio: f64,
+    /// The settings it was made from (the turning directions and the sweep of the metrics).
+    settings: ObjectiveSettings,
 }
 
 impl Objective {
@@ -189,7 +191,29 @@ impl Objective {
                 .min_transmission_deg
                 .map(|deg| deg.to_radians().cos()),
             track_ratio: vehicle.track_ratio(),
+            settings: *settings,
         }
+    }
+
+    /// The same objective (vehicle, configuration, `kappa`, constraints) at other input angles
+    /// `delta_i` (degrees, left wheel; negative in a right turn) instead of the precision points:
+    /// the constraints and residuals of eqs. 2 and 13–15 on a dense sweep.
+    pub fn at_angles(&self, angles_deg: &[f64]) -> Objective {
+        let precision: Vec<(f64, f64)> = angles_deg
+            .iter()
+            .map(|d| d.to_radians().sin_cos())
+            .collect();
+        Objective {
+            lanes: precision_lanes(&precision),
+            precision,
+            precision_deg: angles_deg.to_vec(),
+            ..self.clone()
+        }
+    }
+
+    /// The settings it was made from.
+    pub fn settings(&self) -> &ObjectiveSettings {
+        &self.settings
     }
 
     /// The vehicle.
