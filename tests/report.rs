@@ -76,6 +76,9 @@ fn run(solver: &str, t: [i8; 3], replicate: u64, error: f64, status: Status) -> 
         right_locks: false,
         min_transmission_right_deg: 40.0,
         straight_outer_deg: 0.0,
+        objective_kind: "least_squares".into(),
+        minimax_gap_deg: None,
+        minimax_active_extrema: None,
     }
 }
 

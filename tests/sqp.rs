@@ -46,6 +46,7 @@ fn run_from(
         evaluations: evaluator.used(),
         stop: output.stop,
         trace: evaluator.trace().to_vec(),
+        certificate: evaluator.certificate(),
     };
     (outcome, best_f)
 }

@@ -75,6 +75,18 @@ pub struct RunRecord {
     pub min_transmission_right_deg: f64,
     /// `delta_o` straight ahead (degrees).
     pub straight_outer_deg: f64,
+    /// What the solver minimized: `least_squares` (`F`) or `minimax` (the dense-sweep max error,
+    /// SPEC §7); a chain is labelled by its last stage. Empty when read from a file written
+    /// before the column existed.
+    #[serde(default)]
+    pub objective_kind: String,
+    /// A minimax result's certificate gap (degrees; empty otherwise): the dense-sweep maximum
+    /// minus the model maximum of the last QP at the result.
+    #[serde(default)]
+    pub minimax_gap_deg: Option<f64>,
+    /// A minimax result's active extrema on the dense sweep (empty otherwise).
+    #[serde(default)]
+    pub minimax_active_extrema: Option<usize>,
 }
 
 /// One row of `trace.csv`: the best so far of a run at an evaluation count.
@@ -144,7 +156,7 @@ impl Table for RunRecord {
     const HEADER: &'static str = "solver,t1,t2,t3,replicate,seed,evaluations,wall_ms,objective,\
 max_err_deg,rms_err_deg,max_err_right_deg,min_transmission_deg,assembles,a,b,c,d,e,beta,status,\
 run,kind,stop,penalty,worst_inner_deg,rms_err_right_deg,right_reach_deg,right_locks,\
-min_transmission_right_deg,straight_outer_deg";
+min_transmission_right_deg,straight_outer_deg,objective_kind,minimax_gap_deg,minimax_active_extrema";
 }
 
 impl Table for TraceRecord {

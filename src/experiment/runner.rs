@@ -384,6 +384,9 @@ pub fn execute_run(manifest: &Manifest, run: &Run) -> (RunRecord, Vec<TraceRecor
         right_locks: m.right_locks,
         min_transmission_right_deg: m.min_transmission_right_deg,
         straight_outer_deg: m.straight_outer_deg,
+        objective_kind: solver.objective_kind().as_str().to_string(),
+        minimax_gap_deg: outcome.certificate.map(|c| c.gap_deg),
+        minimax_active_extrema: outcome.certificate.map(|c| c.active_extrema),
     };
     let trace = thin_trace(&outcome)
         .into_iter()
@@ -452,6 +455,7 @@ mod tests {
             evaluations: 100_000,
             stop: StopReason::Budget,
             trace,
+            certificate: None,
         };
         let kept = thin_trace(&outcome);
         // Five decades at eight bins each (1e5 itself falls in the last bin of the fifth decade,
@@ -475,6 +479,7 @@ mod tests {
             evaluations: 50,
             stop: StopReason::Budget,
             trace: vec![point(1, 2.0), point(50, 0.25)],
+            certificate: None,
         };
         let kept = thin_trace(&outcome);
         assert_eq!(kept.len(), 2);

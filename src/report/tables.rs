@@ -263,6 +263,8 @@ pub struct Summary {
     pub configurations: Vec<ConfigurationSummary>,
     /// Best design per configuration.
     pub best: Vec<BestDesign>,
+    /// Solvers whose runs minimize the dense-sweep max error instead of `F` (SPEC §7).
+    pub minimax_solvers: Vec<String>,
 }
 
 impl Summary {
@@ -315,6 +317,7 @@ impl Summary {
             targets,
             configurations,
             best,
+            minimax_solvers: minimax_solvers(results),
         }
     }
 
@@ -513,6 +516,9 @@ impl Summary {
              A12 (negligible < 0.56 ≤ small < 0.64 ≤ medium < 0.71 ≤ large, symmetric about 0.5)."
                 .into(),
         ]
+        .into_iter()
+        .chain(minimax_note(&self.minimax_solvers))
+        .collect()
     }
 
     /// `summary.md`: GitHub markdown.
@@ -766,4 +772,30 @@ fn verdict(c: &Pairwise, a: &str, b: &str) -> String {
             sig(p, 3)
         )
     }
+}
+
+// ---- The objective-kind mark (issue 8): which solvers are judged by another objective. ----
+
+/// The solvers (in order of first appearance) with a run whose `objective_kind` is `minimax`.
+fn minimax_solvers(results: &Results) -> Vec<String> {
+    let mut solvers: Vec<String> = Vec::new();
+    for run in &results.runs {
+        if run.objective_kind == "minimax" && !solvers.contains(&run.solver) {
+            solvers.push(run.solver.clone());
+        }
+    }
+    solvers
+}
+
+/// The preamble line that marks minimax solvers, so that no reader takes them for better
+/// optimizers of `F`.
+fn minimax_note(solvers: &[String]) -> Option<String> {
+    (!solvers.is_empty()).then(|| {
+        let names: Vec<String> = solvers.iter().map(|s| format!("`{s}`")).collect();
+        format!(
+            "Objective kind minimax (the dense-sweep max structural error among designs that meet \
+             every constraint on the sweep, SPEC §7; not `F`): {}.",
+            names.join(", ")
+        )
+    })
 }

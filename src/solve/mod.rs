@@ -6,6 +6,13 @@
 //! Jacobian, SPEC §4), keeps the best point seen and its anytime trace, and tells the solver when
 //! its budget is spent. A solver checks [`Evaluator::exhausted`] between its own iterations; it may
 //! overshoot by at most one of its iterations, and what it used is always reported exactly.
+//!
+//! A dense-sweep evaluation (the structural error and the constraints at every sweep point, for
+//! the minimax objective of SPEC §7) costs `ceil(m / n)` evaluations, `m` the sweep's points over
+//! the turning directions the objective covers and `n` its precision points (20 for 401 / 21, and
+//! for 802 / 41 with both turns): an evaluation of `F` is a pass over `n` points, so `m` points are
+//! `m / n` passes. Its exact linearization costs `n_free` times as much, as an exact Jacobian of
+//! `F` costs `n_free` evaluations (SPEC §4).
 
 pub mod chain;
 pub mod ga;
@@ -19,6 +26,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::model::design::N_VARS;
+use crate::model::sweep_error::{self, DenseSweep, SweepLinearization};
 use crate::model::{Design, Linearization, Objective};
 
 /// The objective over the free design variables, within bounds.
@@ -61,6 +69,14 @@ impl Problem {
     /// The objective.
     pub fn objective(&self) -> &Objective {
         &self.objective
+    }
+
+    /// The same variables and bounds with another objective (the objective at other angles).
+    pub fn with_objective(&self, objective: Objective) -> Problem {
+        Problem {
+            objective,
+            ..self.clone()
+        }
     }
 
     /// Number of free variables.
@@ -154,6 +170,8 @@ pub struct Evaluator<'a> {
     best: Option<(f64, Vec<f64>)>,
     /// A point the solver prefers as the run's result (see [`Evaluator::prefer`]).
     preferred: Option<(f64, Vec<f64>)>,
+    /// What the solver certifies about the preferred point (see [`Evaluator::certify`]).
+    certificate: Option<Certificate>,
     trace: Vec<TracePoint>,
 }
 
@@ -166,6 +184,7 @@ impl<'a> Evaluator<'a> {
             used: 0,
             best: None,
             preferred: None,
+            certificate: None,
             trace: Vec::new(),
         }
     }
@@ -202,6 +221,43 @@ impl<'a> Evaluator<'a> {
             objective: value,
             linearization: lin,
         }
+    }
+
+    /// The cost of one dense-sweep evaluation, `ceil(m / n)` (SPEC §7; see the module docs).
+    pub fn sweep_cost(&self) -> u64 {
+        let objective = self.problem.objective();
+        let settings = objective.settings();
+        let directions = match settings.turns {
+            crate::model::Turns::Left => 1,
+            crate::model::Turns::Both => 2,
+        };
+        let points = (settings.sweep_points.max(2) * directions) as u64;
+        points.div_ceil(objective.precision_deg().len().max(1) as u64)
+    }
+
+    /// The dense sweep at a point of the free variables (in the bounds); counts
+    /// [`Evaluator::sweep_cost`] evaluations. It does not touch the best `F` or the trace.
+    pub fn dense_sweep(&mut self, z: &[f64]) -> DenseSweep {
+        debug_assert!(self.problem.contains(z), "{z:?} is out of bounds");
+        self.used += self.sweep_cost();
+        sweep_error::dense_sweep(self.problem.objective(), &self.problem.design(z))
+    }
+
+    /// The exact linearization of `sweep` (made at `z`), its Jacobians in the free variables only;
+    /// counts `n_free` dense-sweep evaluations.
+    pub fn linearize_sweep(&mut self, z: &[f64], sweep: &DenseSweep) -> SweepLinearization {
+        debug_assert!(self.problem.contains(z), "{z:?} is out of bounds");
+        self.used += self.problem.dimension() as u64 * self.sweep_cost();
+        let x = self.problem.design(z);
+        let mut lin = sweep_error::linearize_sweep(self.problem.objective(), &x, sweep);
+        if self.problem.dimension() < N_VARS {
+            let free = &self.problem.free;
+            lin.error_gradients = lin.error_gradients.select_columns(free);
+            let l = &mut lin.linearization;
+            l.jacobian = l.jacobian.select_columns(free);
+            l.constraint_jacobian = l.constraint_jacobian.select_columns(free);
+        }
+        lin
     }
 
     fn record(&mut self, value: f64, z: &[f64], x: &Design) {
@@ -251,12 +307,25 @@ impl<'a> Evaluator<'a> {
     /// Counts nothing and leaves the best and the trace alone; a later call replaces it.
     pub fn prefer(&mut self, value: f64, z: &[f64]) {
         self.preferred = Some((value, z.to_vec()));
+        self.certificate = None;
     }
 
-    /// Forgets a stated preference: a chain calls it before each stage, so only the last stage's
-    /// preference decides the run's result.
+    /// States what the solver certifies about its preferred point (after [`Evaluator::prefer`],
+    /// which forgets any earlier certificate).
+    pub fn certify(&mut self, certificate: Certificate) {
+        self.certificate = Some(certificate);
+    }
+
+    /// The certificate of the preferred point, if one was stated.
+    pub fn certificate(&self) -> Option<Certificate> {
+        self.certificate
+    }
+
+    /// Forgets a stated preference and its certificate: a chain calls it before each stage, so
+    /// only the last stage's preference decides the run's result.
     pub fn clear_preference(&mut self) {
         self.preferred = None;
+        self.certificate = None;
     }
 
     /// The run's result: the preferred point if a solver stated one, else the best.
@@ -292,6 +361,41 @@ impl StopReason {
     }
 }
 
+/// What a solver minimizes, as `runs.csv` labels it (SPEC §7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum ObjectiveKind {
+    /// `F` of eq. 12.
+    #[default]
+    LeastSquares,
+    /// The largest structural error (eq. 31) over the dense sweep among designs that assemble and
+    /// meet the constraints at every sweep point (SPEC §7).
+    Minimax,
+}
+
+impl ObjectiveKind {
+    /// The CSV spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ObjectiveKind::LeastSquares => "least_squares",
+            ObjectiveKind::Minimax => "minimax",
+        }
+    }
+}
+
+/// What a minimax solver certifies about its result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Certificate {
+    /// The dense-sweep maximum minus the model maximum of the last step's QP at the result
+    /// (degrees): how much the linearized problem still promised there (0 at a stationary point).
+    pub gap_deg: f64,
+    /// Local maxima of `|eps|` on the dense sweep within [`ACTIVE_EXTREMUM_TOLERANCE`] of the
+    /// maximum (about `n_free + 1`, of alternating sign, at a healthy minimax optimum).
+    pub active_extrema: usize,
+}
+
+/// Relative tolerance of an active extremum: `|eps| >= (1 - tolerance) max |eps|`.
+pub const ACTIVE_EXTREMUM_TOLERANCE: f64 = 1e-3;
+
 /// What a solver hands back besides what the [`Evaluator`] recorded.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolverOutput {
@@ -314,6 +418,11 @@ pub trait Solver {
         rng: &mut ChaCha8Rng,
         starts: &[Vec<f64>],
     ) -> SolverOutput;
+
+    /// What it minimizes (least squares unless it says otherwise).
+    fn objective_kind(&self) -> ObjectiveKind {
+        ObjectiveKind::LeastSquares
+    }
 }
 
 /// The result of one run of a solver (or chain) on a problem.
@@ -329,6 +438,8 @@ pub struct Outcome {
     pub stop: StopReason,
     /// The anytime trace.
     pub trace: Vec<TracePoint>,
+    /// What the solver certified about the design (a minimax solver), if anything.
+    pub certificate: Option<Certificate>,
 }
 
 /// Runs `solver` on `problem` with `budget` evaluations and the generator `rng`.
@@ -352,5 +463,6 @@ pub fn run(solver: &dyn Solver, problem: &Problem, budget: u64, rng: &mut ChaCha
         evaluations: evaluator.used(),
         stop: output.stop,
         trace: evaluator.trace().to_vec(),
+        certificate: evaluator.certificate(),
     }
 }

@@ -1,0 +1,254 @@
+//! The minimax objective over the dense sweep (SPEC §7, issue 8): the exchange method against an
+//! independently located optimum, constraints restored from a start where the penalty acts, a
+//! transmission floor met on the sweep, honest costs, and the chain rule on every configuration.
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+
+use common::*;
+use rand_chacha::ChaCha8Rng;
+use steerbench::model::sweep_error::dense_sweep;
+use steerbench::model::{
+    Configuration, Design, Objective, ObjectiveSettings, Turns, Vehicle, metrics,
+};
+use steerbench::solve::chain::Chain;
+use steerbench::solve::ga::{Ga, GaSettings};
+use steerbench::solve::sqp::{Sqp, SqpObjective, SqpSettings};
+use steerbench::solve::{Evaluator, ObjectiveKind, Problem, Solver, SolverOutput, run};
+
+fn sqp(objective: SqpObjective) -> Sqp {
+    Sqp {
+        settings: SqpSettings {
+            objective,
+            ..SqpSettings::default()
+        },
+    }
+}
+
+/// The symmetric problem of `experiments/transmission.toml` (e = 0, both turns) in `t`, with an
+/// optional transmission floor.
+fn symmetric_problem(t: Configuration, floor: Option<f64>) -> Problem {
+    let settings = ObjectiveSettings {
+        turns: Turns::Both,
+        min_transmission_deg: floor,
+        ..ObjectiveSettings::default()
+    };
+    let objective = Objective::new(Vehicle::default(), &settings, t);
+    Problem::new(objective, &LOWER, &UPPER, &BTreeMap::from([(4, 0.0)]))
+}
+
+/// The dense-sweep objective of SPEC §7 at a design: `Some(max |eps|)` among designs that meet
+/// every constraint on the sweep, else `None`.
+fn minimax_objective(problem: &Problem, x: &Design) -> Option<f64> {
+    let sweep = dense_sweep(problem.objective(), x);
+    sweep.feasible().then_some(sweep.max_abs_deg)
+}
+
+/// Golden-section search of a unimodal function on `[lo, hi]` to `tol`.
+fn golden(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, tol: f64) -> f64 {
+    let r = (5.0_f64.sqrt() - 1.0) / 2.0;
+    let (mut a, mut b) = (hi - r * (hi - lo), lo + r * (hi - lo));
+    let (mut fa, mut fb) = (f(a), f(b));
+    while hi - lo > tol {
+        if fa < fb {
+            hi = b;
+            b = a;
+            fb = fa;
+            a = hi - r * (hi - lo);
+            fa = f(a);
+        } else {
+            lo = a;
+            a = b;
+            fa = fb;
+            b = lo + r * (hi - lo);
+            fb = f(b);
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// With only `beta` free (the other five at the public design), the minimax optimum over the dense
+/// sweep is where two extrema of opposite sign are equal (`n_free + 1 = 2`). Located
+/// independently by golden section on the metrics' max error, the exchange method must reach it
+/// and say that two extrema are active with a gap near zero.
+#[test]
+fn exchange_reaches_an_equioscillating_one_variable_optimum() {
+    let objective = paper_objective(Configuration::PAPER);
+    let fixed: BTreeMap<usize, f64> = (0..5).map(|i| (i, PUBLIC_DESIGN[i])).collect();
+    let mut lower = LOWER;
+    let mut upper = UPPER;
+    lower[5] = PUBLIC_DESIGN[5] - 2.0;
+    upper[5] = PUBLIC_DESIGN[5] + 2.0;
+    let problem = Problem::new(objective.clone(), &lower, &upper, &fixed);
+    let error = |beta: f64| {
+        let mut x = PUBLIC_DESIGN;
+        x[5] = beta;
+        metrics::evaluate(&objective, &x, 401).max_err_deg
+    };
+    let beta = golden(error, lower[5], upper[5], 1e-10);
+    let reference = error(beta);
+    let outcome = run(&sqp(SqpObjective::Minimax), &problem, 3_000, &mut rng(1));
+    let got = metrics::evaluate(&objective, &outcome.design, 401);
+    assert!(
+        (got.max_err_deg - reference).abs() <= 1e-6 * reference,
+        "exchange {} at beta {}, golden section {reference} at {beta}",
+        got.max_err_deg,
+        outcome.design[5]
+    );
+    let certificate = outcome.certificate.expect("a minimax run certifies its result");
+    assert_eq!(certificate.active_extrema, 2, "{certificate:?}");
+    assert!(certificate.gap_deg.abs() <= 1e-6, "{certificate:?}");
+    // The two active extrema have opposite signs.
+    let sweep = dense_sweep(&objective, &outcome.design);
+    let top: Vec<f64> = sweep
+        .samples
+        .iter()
+        .map(|s| s.error_deg)
+        .filter(|e| e.abs() >= (1.0 - 1e-3) * sweep.max_abs_deg)
+        .collect();
+    assert!(top.iter().any(|&e| e > 0.0) && top.iter().any(|&e| e < 0.0));
+}
+
+/// Issue 8's failure: a start a hair outside the transmission floor (penalty acting) was rejected
+/// and the stage restarted from random points. Now it is restored: the result meets the floor on
+/// the whole sweep and is no worse than the least-squares optimum it started from.
+#[test]
+fn minimax_restores_a_start_where_the_transmission_penalty_acts() {
+    let floor = 35.0;
+    let problem = symmetric_problem(Configuration::PAPER, Some(floor));
+    // A least-squares optimum of the floor's problem ends on the floor, where the penalty acts at
+    // some sweep point between precision points.
+    let ls = run(
+        &sqp(SqpObjective::LeastSquares),
+        &problem,
+        20_000,
+        &mut rng(4),
+    );
+    let start_sweep = dense_sweep(problem.objective(), &ls.design);
+    assert!(
+        start_sweep.penalty > 0.0,
+        "the start must violate the floor on the sweep"
+    );
+    let start = vec![problem.free_part(&ls.design)];
+    let mut evaluator = Evaluator::new(&problem, 4_000);
+    sqp(SqpObjective::Minimax).solve(&mut evaluator, &mut rng(4), &start);
+    let (_, z) = evaluator.result().expect("evaluated");
+    let x = problem.design(z);
+    let sweep = dense_sweep(problem.objective(), &x);
+    assert!(sweep.feasible(), "{sweep:?}");
+    let m = metrics::evaluate(problem.objective(), &x, 401);
+    assert!(m.min_transmission_deg >= floor - 1e-9, "{m:?}");
+    assert!(m.min_transmission_right_deg >= floor - 1e-9, "{m:?}");
+    assert!(
+        sweep.max_abs_deg <= start_sweep.max_abs_deg + 0.01,
+        "minimax {} vs its start {}",
+        sweep.max_abs_deg,
+        start_sweep.max_abs_deg
+    );
+}
+
+/// A dense sweep costs ceil(m / n) evaluations and its linearization n_free times that.
+#[test]
+fn a_dense_sweep_costs_ceil_m_over_n_evaluations() {
+    let left = paper_problem();
+    let mut evaluator = Evaluator::new(&left, 1_000);
+    assert_eq!(evaluator.sweep_cost(), 20); // ceil(401 / 21)
+    let z = left.free_part(&PUBLIC_DESIGN);
+    let sweep = evaluator.dense_sweep(&z);
+    assert_eq!(evaluator.used(), 20);
+    evaluator.linearize_sweep(&z, &sweep);
+    assert_eq!(evaluator.used(), 20 + 6 * 20);
+    let both = symmetric_problem(Configuration::PAPER, None);
+    let evaluator = Evaluator::new(&both, 1_000);
+    assert_eq!(evaluator.sweep_cost(), 20); // ceil(802 / 41)
+}
+
+/// A stage that records the run's result (by its own objective) after it ran.
+struct Recording {
+    inner: Box<dyn Solver + Send + Sync>,
+    results: std::sync::Arc<Mutex<Vec<Vec<f64>>>>,
+}
+
+impl Solver for Recording {
+    fn solve(
+        &self,
+        evaluator: &mut Evaluator<'_>,
+        rng: &mut ChaCha8Rng,
+        starts: &[Vec<f64>],
+    ) -> SolverOutput {
+        let output = self.inner.solve(evaluator, rng, starts);
+        if let Some((_, z)) = evaluator.result() {
+            self.results.lock().unwrap().push(z.to_vec());
+        }
+        output
+    }
+
+    fn objective_kind(&self) -> ObjectiveKind {
+        self.inner.objective_kind()
+    }
+}
+
+/// A chain reports the best design any stage found, judged by its last stage's objective
+/// (SPEC §7): on every configuration, with and without a transmission floor, `ga -> sqp ->
+/// minimax` reports a design no worse on the dense-sweep objective than any stage's result, and
+/// `ga -> sqp` one whose `F` is no worse than any stage's.
+#[test]
+fn a_chain_never_reports_worse_than_any_stage_by_its_last_stage_objective() {
+    let ga = || {
+        Box::new(Ga {
+            settings: GaSettings::default(),
+        }) as Box<dyn Solver + Send + Sync>
+    };
+    let mut feasible_runs = 0;
+    for floor in [None, Some(35.0)] {
+        for t in Configuration::all() {
+            let problem = symmetric_problem(t, floor);
+            for minimax_last in [true, false] {
+                let results = std::sync::Arc::new(Mutex::new(Vec::new()));
+                let record = |inner: Box<dyn Solver + Send + Sync>| {
+                    Box::new(Recording {
+                        inner,
+                        results: results.clone(),
+                    }) as Box<dyn Solver + Send + Sync>
+                };
+                let mut stages = vec![
+                    (record(ga()), 0.7),
+                    (record(Box::new(sqp(SqpObjective::LeastSquares))), 0.2),
+                ];
+                if minimax_last {
+                    stages.push((record(Box::new(sqp(SqpObjective::Minimax))), 0.1));
+                } else {
+                    stages[1].1 = 0.3;
+                }
+                let chain = Chain { stages };
+                let outcome = run(&chain, &problem, 8_000, &mut rng(11));
+                let stage_results = results.lock().unwrap().clone();
+                let label = format!("{t:?} floor {floor:?} minimax {minimax_last}");
+                if minimax_last {
+                    assert_eq!(chain.objective_kind(), ObjectiveKind::Minimax);
+                    let reported = minimax_objective(&problem, &outcome.design);
+                    for z in &stage_results {
+                        let stage = minimax_objective(&problem, &problem.design(z));
+                        if let Some(stage) = stage {
+                            let reported = reported.unwrap_or_else(|| {
+                                panic!("{label}: a stage met the constraints, the chain did not")
+                            });
+                            assert!(reported <= stage, "{label}: chain {reported} > stage {stage}");
+                        }
+                    }
+                    feasible_runs += usize::from(reported.is_some());
+                } else {
+                    assert_eq!(chain.objective_kind(), ObjectiveKind::LeastSquares);
+                    for z in &stage_results {
+                        let stage = problem.objective().value(&problem.design(z));
+                        assert!(outcome.objective <= stage, "{label}");
+                    }
+                }
+            }
+        }
+    }
+    // The invariant is not vacuous: most configurations have a design that meets the constraints.
+    assert!(feasible_runs >= 8, "{feasible_runs}");
+}
