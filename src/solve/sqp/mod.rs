@@ -1,0 +1,371 @@
+//! Sequential local refinement by convex QPs solved by clarabel (SPEC §4), with multistart.
+//!
+//! # The step
+//!
+//! At an iterate `z` (the free variables) let `s_i = upper_i - lower_i` be each variable's range,
+//! `S = diag(s)`, and write the step as `d = S u`, so that the trust-region radius `Delta` is a
+//! fraction of each range. The linearization of the objective (eqs. 2, 12–15) gives the Ackermann
+//! residuals `r_A` (eq. 2, one per precision point) with their Jacobian `J_A`, and the constraints
+//! `c_i <= 0` with their Jacobian rows `C_i`: the assembly constraints `g_jk = l_j^2 - r_1^2` of
+//! eq. 15 (three per precision point) and, when a floor is set, the transmission terms. Each
+//! constraint is normalized by `n_i` (the squared link length `r_1^2` at `z` for an assembly
+//! constraint, 1 for a transmission term) so that all rows are dimensionless.
+//!
+//! `least_squares` (the Gauss–Newton model of `F`, eq. 12, without the penalty residuals, which
+//! vanish wherever the linkage assembles):
+//!
+//! ```text
+//! minimize_{u, sigma}  1/2 |r_A + J_A S u|^2 + 1/2 mu |u|^2 + rho_s sigma
+//! subject to           max(-Delta, (lower_i - z_i)/s_i) <= u_i <= min(Delta, (upper_i - z_i)/s_i)
+//!                      (c_i + C_i S u) / n_i <= tau_i / n_i + sigma      (every constraint i)
+//!                      sigma >= 0
+//! ```
+//!
+//! `minimax` (the largest structural error at the precision points, eq. 31, in epigraph form):
+//!
+//! ```text
+//! minimize_{u, t, sigma}  t + 1/2 mu |u|^2 + rho_s sigma
+//! subject to              -t <= eps_k + E_k S u <= t                      (every precision point k)
+//!                         the same bounds, trust region and constraint rows
+//! ```
+//!
+//! with `eps_k = delta_oA,k - delta_o,k` in degrees (eq. 31, `delta_oA` of eq. 30) and
+//! `E_k = -(180/pi) d delta_o,k / dx`. The angle's gradient comes from the exact Jacobian of the
+//! residual of eq. 2: `f` depends on `x` only through `delta_o` at a fixed `delta_i`, so
+//! `d delta_o / dx = (d f / dx) / (d f / d delta_o)` with
+//! `d f / d delta_o = -cos(delta_i - delta_o) - (w/l) sin(delta_i) cos(delta_o)` (radians).
+//!
+//! The assembly target `tau_i` keeps the linkage assembling with a relative margin `m`
+//! (`tau_i = -m n_i`), except where the current point already lies inside the margin band
+//! (`-m n_i < c_i <= 0`), where the linearization only asks not to get worse (`tau_i = c_i`, so
+//! `u = 0` stays feasible). The single elastic slack `sigma`, priced at `rho_s`, makes every QP
+//! feasible: where the linearized constraints and the trust region cannot all hold (a point that
+//! does not assemble, a small region), the step reduces the worst normalized violation as far as
+//! the region allows instead of failing. `mu` is a tiny regularization that keeps `P` positive
+//! definite.
+//!
+//! # Acceptance
+//!
+//! `least_squares` accepts on `rho = (F(z) - F(z + d)) / (m(0) - m(d))`, where `F` is the objective
+//! (eq. 12) evaluated through the [`Evaluator`] and `m(d) = |r_A + J_A d|^2 + kappa sum_i
+//! max(0, c_i + C_i d)^2` is the Gauss–Newton model of the whole `F` (eqs. 12–14 linearized;
+//! `m(0) = F(z)`). `minimax` accepts on the actual vs. predicted reduction of
+//! `M(z) = max_k |eps_k(z)|`, the model being `max_k |eps_k + E_k d|`; a trial point that does not
+//! assemble at every precision point (positive penalty) is rejected. The region grows by `grow`
+//! after a good step (`rho > good_ratio` with the step on the region's boundary), shrinks by
+//! `shrink` after a poor one (`rho < poor_ratio`) and after a rejected step (`rho < accept_ratio`)
+//! or a QP that clarabel does not solve (a status other than `Solved` / `AlmostSolved`).
+//!
+//! A local run has converged when the radius falls below `min_radius`, or when the predicted
+//! reduction is below `tolerance` times the merit and the step lies inside the region (the model
+//! is stationary). Then the solver restarts from the next start handed in (up to `starts` of
+//! them), then from random points drawn from the run's generator, until the budget is spent.
+//! In `minimax` mode each start is first refined by `least_squares` (the smooth problem, whose
+//! optimum is a good start for the nonsmooth one) and then, if it assembles, by `minimax`.
+//!
+//! Costs: one linearization is `n_free` evaluations, each trial point one. A rejected step reuses
+//! the linearization. The solver checks [`Evaluator::exhausted`] before every linearization and
+//! every trial point, so it overshoots its budget by less than one step (`n_free + 1`).
+//!
+//! # Files
+//!
+//! `qp.rs` assembles and solves the QP of one step (bounds, trust region, constraint rows and any
+//! extra rows such as the minimax epigraph); `trust_region.rs` is the trust-region loop shared by
+//! both objectives; `least_squares.rs` and `minimax.rs` are the two objectives' steps and runs.
+
+mod least_squares;
+mod minimax;
+mod qp;
+mod trust_region;
+
+use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+
+use super::{Evaluator, FreeLinearization, Problem, Solver, SolverOutput, StopReason};
+
+/// What each step minimizes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SqpObjective {
+    /// The Gauss–Newton model `1/2 |r + J d|^2` of the residuals (the objective `F`).
+    #[default]
+    LeastSquares,
+    /// `max_k |eps_k|` at the precision points, in epigraph form (the metric the paper reports).
+    Minimax,
+}
+
+/// Settings of [`Sqp`].
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SqpSettings {
+    /// What each step minimizes.
+    pub objective: SqpObjective,
+    /// Initial trust-region radius (infinity norm) as a fraction of each variable's range
+    /// (default 0.1; in `(0, max_radius]`).
+    pub initial_radius: f64,
+    /// Starts taken from a previous chain stage's best distinct designs (default 3).
+    pub starts: usize,
+    /// Largest trust-region radius, as a fraction of each range (default 0.5; in `(0, 1]`).
+    pub max_radius: f64,
+    /// A local run has converged when the radius falls below this (default 1e-9; in
+    /// `(0, initial_radius)`).
+    pub min_radius: f64,
+    /// Smallest ratio of actual to predicted reduction for which a step is accepted (default
+    /// 1e-4; in `[0, poor_ratio)`).
+    pub accept_ratio: f64,
+    /// Below this ratio the region shrinks (default 0.25; in `(accept_ratio, good_ratio)`).
+    pub poor_ratio: f64,
+    /// Above this ratio, with the step on the region's boundary, the region grows (default 0.75;
+    /// in `(poor_ratio, 1)`).
+    pub good_ratio: f64,
+    /// Factor by which the region grows (default 2; `> 1`).
+    pub grow: f64,
+    /// Factor by which the region shrinks (default 0.25; in `(0, 1)`).
+    pub shrink: f64,
+    /// Assembly margin: the linearized constraints ask `g <= -margin r_1^2`, a fraction of the
+    /// squared link length (default 1e-6; in `[0, 0.5]`).
+    pub margin: f64,
+    /// Price `rho_s` of the elastic slack of the linearized constraints (default 1e4; finite,
+    /// `> 0`).
+    pub slack_penalty: f64,
+    /// Relative predicted reduction below which the model is stationary (default 1e-10; in
+    /// `[0, 1)`).
+    pub tolerance: f64,
+    /// Regularization `mu` of the step (default 1e-10; finite, `>= 0`).
+    pub regularization: f64,
+}
+
+impl Default for SqpSettings {
+    fn default() -> Self {
+        SqpSettings {
+            objective: SqpObjective::LeastSquares,
+            initial_radius: 0.1,
+            starts: 3,
+            max_radius: 0.5,
+            min_radius: 1e-9,
+            accept_ratio: 1e-4,
+            poor_ratio: 0.25,
+            good_ratio: 0.75,
+            grow: 2.0,
+            shrink: 0.25,
+            margin: 1e-6,
+            slack_penalty: 1e4,
+            tolerance: 1e-10,
+            regularization: 1e-10,
+        }
+    }
+}
+
+impl SqpSettings {
+    /// Checks every setting's range; the error names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        fn check(name: &str, value: f64, ok: bool, range: &str) -> Result<(), String> {
+            if value.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(format!("{name}: {value} must be {range}"))
+            }
+        }
+        let s = self;
+        check(
+            "max_radius",
+            s.max_radius,
+            s.max_radius > 0.0 && s.max_radius <= 1.0,
+            "in (0, 1]",
+        )?;
+        check(
+            "initial_radius",
+            s.initial_radius,
+            s.initial_radius > 0.0 && s.initial_radius <= s.max_radius,
+            &format!("in (0, max_radius = {}]", s.max_radius),
+        )?;
+        check(
+            "min_radius",
+            s.min_radius,
+            s.min_radius > 0.0 && s.min_radius < s.initial_radius,
+            &format!("in (0, initial_radius = {})", s.initial_radius),
+        )?;
+        check(
+            "accept_ratio",
+            s.accept_ratio,
+            s.accept_ratio >= 0.0 && s.accept_ratio < s.poor_ratio,
+            &format!("in [0, poor_ratio = {})", s.poor_ratio),
+        )?;
+        check(
+            "poor_ratio",
+            s.poor_ratio,
+            s.poor_ratio > 0.0 && s.poor_ratio < s.good_ratio,
+            &format!("in (0, good_ratio = {})", s.good_ratio),
+        )?;
+        check(
+            "good_ratio",
+            s.good_ratio,
+            s.good_ratio > 0.0 && s.good_ratio < 1.0,
+            "in (0, 1)",
+        )?;
+        check("grow", s.grow, s.grow > 1.0, "greater than 1")?;
+        check(
+            "shrink",
+            s.shrink,
+            s.shrink > 0.0 && s.shrink < 1.0,
+            "in (0, 1)",
+        )?;
+        check(
+            "margin",
+            s.margin,
+            s.margin >= 0.0 && s.margin <= 0.5,
+            "in [0, 0.5]",
+        )?;
+        check(
+            "slack_penalty",
+            s.slack_penalty,
+            s.slack_penalty > 0.0,
+            "positive",
+        )?;
+        check(
+            "tolerance",
+            s.tolerance,
+            s.tolerance >= 0.0 && s.tolerance < 1.0,
+            "in [0, 1)",
+        )?;
+        check(
+            "regularization",
+            s.regularization,
+            s.regularization >= 0.0,
+            "non-negative",
+        )?;
+        Ok(())
+    }
+}
+
+/// Sequential QP refinement with multistart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sqp {
+    /// Its settings.
+    pub settings: SqpSettings,
+}
+
+/// Two local optima closer than this (infinity norm, as a fraction of each range) are one.
+const DISTINCT: f64 = 1e-4;
+
+/// Candidates handed back at most.
+const MAX_CANDIDATES: usize = 8;
+
+/// Where one local run ([`Sqp::refine`]) ended.
+#[derive(Debug, Clone)]
+pub struct Refinement {
+    /// The final iterate (free variables).
+    pub z: Vec<f64>,
+    /// `F` there.
+    pub value: f64,
+    /// Its merit: `F` for least squares, `max_k |eps_k|` (degrees, at the precision points) for
+    /// minimax (infinite if it does not assemble there).
+    pub merit: f64,
+    /// QPs solved (steps tried, accepted or not).
+    pub steps: usize,
+    /// True when the run converged (rather than ran out of budget).
+    pub converged: bool,
+    /// The linearization at `z`, when one was made there.
+    lin: Option<FreeLinearization>,
+}
+
+impl Sqp {
+    /// The ranges `s_i` of the free variables.
+    fn ranges(problem: &Problem) -> Vec<f64> {
+        problem
+            .lower()
+            .iter()
+            .zip(problem.upper())
+            .map(|(lo, hi)| hi - lo)
+            .collect()
+    }
+
+    /// One local run from `start` (clamped into the bounds): least squares to convergence, then,
+    /// in `minimax` mode and if it assembles, minimax. Stops early when the budget is spent.
+    pub fn refine(&self, evaluator: &mut Evaluator<'_>, start: &[f64]) -> Refinement {
+        let start = evaluator.problem().clamp(start);
+        let local = self.least_squares_run(evaluator, start);
+        match self.settings.objective {
+            SqpObjective::LeastSquares => local,
+            SqpObjective::Minimax => self.minimax_run(evaluator, local),
+        }
+    }
+}
+
+/// Adds a local optimum to the candidates (sorted by merit, distinct).
+fn add_candidate(candidates: &mut Vec<(f64, Vec<f64>)>, ranges: &[f64], merit: f64, z: &[f64]) {
+    if !merit.is_finite() {
+        return;
+    }
+    let close = |other: &[f64]| {
+        other
+            .iter()
+            .zip(z)
+            .zip(ranges)
+            .all(|((a, b), s)| (a - b).abs() <= DISTINCT * s.max(f64::MIN_POSITIVE))
+    };
+    if let Some(i) = candidates.iter().position(|(_, other)| close(other)) {
+        if merit < candidates[i].0 {
+            candidates.remove(i);
+        } else {
+            return;
+        }
+    }
+    let at = candidates.partition_point(|(m, _)| *m <= merit);
+    candidates.insert(at, (merit, z.to_vec()));
+    candidates.truncate(MAX_CANDIDATES);
+}
+
+impl Solver for Sqp {
+    fn solve(
+        &self,
+        evaluator: &mut Evaluator<'_>,
+        rng: &mut ChaCha8Rng,
+        starts: &[Vec<f64>],
+    ) -> SolverOutput {
+        let problem = evaluator.problem();
+        if problem.dimension() == 0 {
+            // Nothing to move: one evaluation of the only point (a linearization would be free,
+            // and multistart would never spend the budget).
+            if !evaluator.exhausted() {
+                evaluator.value(&[]);
+            }
+            return SolverOutput {
+                stop: StopReason::Converged,
+                candidates: vec![Vec::new()],
+            };
+        }
+        let ranges = Self::ranges(problem);
+        let mut given = starts.iter().take(self.settings.starts);
+        let mut candidates: Vec<(f64, Vec<f64>)> = Vec::new();
+        // Minimax: the best by max error, with its F, stated to the evaluator as the result.
+        let mut minimax_best: Option<(f64, f64, Vec<f64>)> = None;
+        while !evaluator.exhausted() {
+            let start = match given.next() {
+                Some(z) => problem.clamp(z),
+                None => problem.random_point(rng),
+            };
+            let local = self.refine(evaluator, &start);
+            add_candidate(&mut candidates, &ranges, local.merit, &local.z);
+            if self.settings.objective == SqpObjective::Minimax
+                && local.merit.is_finite()
+                && minimax_best
+                    .as_ref()
+                    .is_none_or(|(merit, _, _)| local.merit < *merit)
+            {
+                evaluator.prefer(local.value, &local.z);
+                minimax_best = Some((local.merit, local.value, local.z));
+            }
+        }
+        let mut candidates: Vec<Vec<f64>> = candidates.into_iter().map(|(_, z)| z).collect();
+        if candidates.is_empty()
+            && let Some((_, best)) = evaluator.best()
+        {
+            candidates.push(best.to_vec());
+        }
+        SolverOutput {
+            stop: StopReason::Budget,
+            candidates,
+        }
+    }
+}

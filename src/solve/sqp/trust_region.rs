@@ -1,0 +1,100 @@
+//! The trust-region loop shared by both objectives (the acceptance rules of the module docs).
+
+use super::{Refinement, Sqp};
+use crate::solve::Evaluator;
+
+impl Sqp {
+    /// The trust-region loop shared by both objectives, from `z` with `F = value`, merit `merit`
+    /// and the linearization state `state` there. `step(z, state, radius, merit)` solves the QP
+    /// and returns the scaled step with its predicted reduction of the merit (`None` when clarabel
+    /// fails); `merit_of(trial, F)` is the merit of a trial point; `linearize` makes the state at
+    /// an accepted point (counting its evaluations).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn trust_region<S>(
+        &self,
+        evaluator: &mut Evaluator<'_>,
+        mut z: Vec<f64>,
+        mut value: f64,
+        mut merit: f64,
+        mut state: S,
+        step: impl Fn(&[f64], &S, f64, f64) -> Option<(Vec<f64>, f64)>,
+        merit_of: impl Fn(&[f64], f64) -> f64,
+        linearize: impl Fn(&mut Evaluator<'_>, &[f64]) -> S,
+    ) -> (Refinement, Option<S>) {
+        let problem = evaluator.problem();
+        let ranges = Self::ranges(problem);
+        let settings = &self.settings;
+        let mut radius = settings.initial_radius;
+        let mut steps = 0;
+        let mut converged = false;
+        let mut current = Some(state);
+        while !evaluator.exhausted() {
+            let Some(at) = current.as_ref() else {
+                // A step was accepted: linearize there.
+                state = linearize(evaluator, &z);
+                current = Some(state);
+                continue;
+            };
+            steps += 1;
+            let outcome = step(&z, at, radius, merit);
+            let mut accepted = false;
+            if let Some((u, predicted)) = outcome {
+                let step_norm = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                let on_boundary = step_norm >= 0.99 * radius;
+                if predicted <= settings.tolerance * merit.abs().max(f64::MIN_POSITIVE) {
+                    if !on_boundary {
+                        // The model is stationary inside the region.
+                        converged = true;
+                        break;
+                    }
+                    radius *= settings.shrink;
+                } else {
+                    let trial = problem.clamp(
+                        &z.iter()
+                            .zip(u.iter().zip(&ranges))
+                            .map(|(z, (u, s))| z + u * s)
+                            .collect::<Vec<_>>(),
+                    );
+                    let trial_value = evaluator.value(&trial);
+                    let trial_merit = merit_of(&trial, trial_value);
+                    let ratio = (merit - trial_merit) / predicted;
+                    if ratio >= settings.accept_ratio && trial_merit < merit {
+                        if ratio > settings.good_ratio && on_boundary {
+                            radius = (radius * settings.grow).min(settings.max_radius);
+                        } else if ratio < settings.poor_ratio {
+                            radius *= settings.shrink;
+                        }
+                        z = trial;
+                        value = trial_value;
+                        merit = trial_merit;
+                        accepted = true;
+                    } else {
+                        radius *= settings.shrink;
+                    }
+                }
+            } else {
+                // clarabel did not solve the QP: a smaller region is a better-conditioned QP.
+                radius *= settings.shrink;
+            }
+            if radius < settings.min_radius {
+                converged = true;
+                if accepted {
+                    current = None;
+                }
+                break;
+            }
+            if accepted {
+                current = None;
+            }
+        }
+        let refinement = Refinement {
+            z,
+            value,
+            merit,
+            steps,
+            converged,
+            lin: None,
+        };
+        (refinement, current)
+    }
+}
