@@ -97,7 +97,9 @@ fn exchange_reaches_an_equioscillating_one_variable_optimum() {
         got.max_err_deg,
         outcome.design[5]
     );
-    let certificate = outcome.certificate.expect("a minimax run certifies its result");
+    let certificate = outcome
+        .certificate
+        .expect("a minimax run certifies its result");
     assert_eq!(certificate.active_extrema, 2, "{certificate:?}");
     assert!(certificate.gap_deg.abs() <= 1e-6, "{certificate:?}");
     // The two active extrema have opposite signs.
@@ -111,38 +113,43 @@ fn exchange_reaches_an_equioscillating_one_variable_optimum() {
     assert!(top.iter().any(|&e| e > 0.0) && top.iter().any(|&e| e < 0.0));
 }
 
-/// Issue 8's failure: a start a hair outside the transmission floor (penalty acting) was rejected
-/// and the stage restarted from random points. Now it is restored: the result meets the floor on
-/// the whole sweep and is no worse than the least-squares optimum it started from.
+/// Issue 8's failure: in `results/transmission/`, (1, -1, -1), `ga+sqp` ended a hair outside the
+/// floor (penalty 1.25e-8 at the precision points; 32.6 degrees on the right-turn sweep), the old
+/// minimax rejected that start and restarted from random points (30.47 degrees). Now it is
+/// restored: the result meets the floor on the whole sweep, both turns, near the start's error.
 #[test]
 fn minimax_restores_a_start_where_the_transmission_penalty_acts() {
     let floor = 35.0;
-    let problem = symmetric_problem(Configuration::PAPER, Some(floor));
-    // A least-squares optimum of the floor's problem ends on the floor, where the penalty acts at
-    // some sweep point between precision points.
-    let ls = run(
-        &sqp(SqpObjective::LeastSquares),
-        &problem,
-        20_000,
-        &mut rng(4),
-    );
-    let start_sweep = dense_sweep(problem.objective(), &ls.design);
+    let problem = symmetric_problem(Configuration::new([1, -1, -1]).unwrap(), Some(floor));
+    let start: Design = [
+        8.000000000336133,
+        41.27944718127713,
+        10.762076155469577,
+        5.000000000161239,
+        0.0,
+        269.9720124986753,
+    ];
+    let start_sweep = dense_sweep(problem.objective(), &start);
     assert!(
-        start_sweep.penalty > 0.0,
-        "the start must violate the floor on the sweep"
+        start_sweep.penalty > 0.0 && problem.objective().breakdown(&start).penalty > 0.0,
+        "the start violates the floor"
     );
-    let start = vec![problem.free_part(&ls.design)];
-    let mut evaluator = Evaluator::new(&problem, 4_000);
-    sqp(SqpObjective::Minimax).solve(&mut evaluator, &mut rng(4), &start);
+    let mut evaluator = Evaluator::new(&problem, 10_000);
+    sqp(SqpObjective::Minimax).solve(&mut evaluator, &mut rng(4), &[problem.free_part(&start)]);
     let (_, z) = evaluator.result().expect("evaluated");
     let x = problem.design(z);
     let sweep = dense_sweep(problem.objective(), &x);
     assert!(sweep.feasible(), "{sweep:?}");
     let m = metrics::evaluate(problem.objective(), &x, 401);
+    assert_eq!(m.status, metrics::Status::Ok);
     assert!(m.min_transmission_deg >= floor - 1e-9, "{m:?}");
     assert!(m.min_transmission_right_deg >= floor - 1e-9, "{m:?}");
+    println!(
+        "start {} (infeasible), minimax {} feasible",
+        start_sweep.max_abs_deg, sweep.max_abs_deg
+    );
     assert!(
-        sweep.max_abs_deg <= start_sweep.max_abs_deg + 0.01,
+        sweep.max_abs_deg <= start_sweep.max_abs_deg + 0.5,
         "minimax {} vs its start {}",
         sweep.max_abs_deg,
         start_sweep.max_abs_deg
@@ -235,7 +242,10 @@ fn a_chain_never_reports_worse_than_any_stage_by_its_last_stage_objective() {
                             let reported = reported.unwrap_or_else(|| {
                                 panic!("{label}: a stage met the constraints, the chain did not")
                             });
-                            assert!(reported <= stage, "{label}: chain {reported} > stage {stage}");
+                            assert!(
+                                reported <= stage,
+                                "{label}: chain {reported} > stage {stage}"
+                            );
                         }
                     }
                     feasible_runs += usize::from(reported.is_some());

@@ -68,6 +68,8 @@ impl Solver for Chain {
     fn objective_kind(&self) -> ObjectiveKind {
         self.stages
             .last()
-            .map_or(ObjectiveKind::LeastSquares, |(stage, _)| stage.objective_kind())
+            .map_or(ObjectiveKind::LeastSquares, |(stage, _)| {
+                stage.objective_kind()
+            })
     }
 }

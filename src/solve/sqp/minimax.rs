@@ -1,105 +1,211 @@
-//! The minimax objective: the largest structural error at the precision points (eq. 31) in
-//! epigraph form (the `minimax` QP of the module docs) and its local run.
+//! The minimax objective of SPEC §7 by an exchange method: the largest structural error `|eps|`
+//! (eq. 31) over the dense sweep, among designs that assemble and meet the constraints at every
+//! sweep point.
+//!
+//! # The objective and the merit
+//!
+//! At a point `z` the dense sweep ([`crate::model::sweep_error`]) gives the errors `eps_j(z)` at
+//! the `m` sweep points (both turns when `turns = "both"`), `M(z) = max_j |eps_j(z)|` (the metric
+//! the run reports), and `P_s(z)`, the penalty of eq. 13 at the sweep points (zero exactly when
+//! the linkage assembles and meets the objective's constraints, the transmission floor among
+//! them, at every sweep point). Steps are accepted on the exact-penalty merit
+//!
+//! ```text
+//! Phi(z) = M(z) + rho_v sqrt(P_s(z))         (infinite if the right turn locks, turns = "both")
+//! ```
+//!
+//! so a start that violates a constraint slightly (a least-squares optimum a hair outside the
+//! transmission floor) is restored by the steps, never rejected; once feasible, `Phi = M`.
+//!
+//! # The step (the exchange)
+//!
+//! The active set `A` at `z` is every local maximum of `|eps_j|` along each turn's sweep (ends
+//! included) with `|eps_j| >= (1 - delta) M(z)`, together with its two sweep neighbours (so that
+//! an extremum that moves by one sweep point is still modelled). With the exact gradients
+//! `E_j = d eps_j / dz` of the dense sweep and its constraint rows `c_i + C_i d <= tau_i` at every
+//! sweep point (normalized and targeted as in least squares, with the same elastic slack
+//! `sigma`; `qp.rs`), each step solves the epigraph QP
+//!
+//! ```text
+//! minimize_{u, t, sigma}  t / M(z) + 1/2 mu |u|^2 + rho_s sigma
+//! subject to              -t <= eps_j + E_j S u <= t                 (j in A)
+//!                         the bounds, trust region and constraint rows of least squares
+//! ```
+//!
+//! Its model of the merit is `Phi_m(u) = max_{j in A} |eps_j + E_j S u| + rho_v
+//! sqrt(sum_i max(0, c_i + C_i S u)^2)` over every sweep constraint row. A trial point is evaluated
+//! on the whole dense sweep and accepted on `(Phi(z) - Phi(z + S u)) / (Phi(z) - Phi_m(u))` with
+//! the trust-region rules of least squares; after an accepted step the sweep is linearized there
+//! and the active set rebuilt from its sweep, so extrema that appear enter and points that stopped
+//! being extrema leave.
+//!
+//! # The certificate
+//!
+//! At each point where a QP is solved, `gap = M(z) - max_{j in A} |eps_j + E_j S u|` (degrees):
+//! how much the linearized problem still promised there. A local run ends when the predicted
+//! reduction is below `tolerance Phi(z)` with the step inside the region (stationary; then the gap
+//! is about zero), or when the region falls below `min_radius`. The result's gap and its number of
+//! active extrema (local maxima within [`ACTIVE_EXTREMUM_TOLERANCE`] of `M`; about `n_free + 1`
+//! of alternating sign at a healthy optimum) are stated to the [`Evaluator`] with the result.
+//!
+//! # The chain rule and the costs
+//!
+//! Every start handed in is assessed on the dense sweep first, so the preferred design is never
+//! worse by this objective than the best start (a chain hands a minimax stage every earlier
+//! stage's result: `chain.rs`). Starts are assessed even when the budget is spent (a chain's
+//! earlier results must be judged), so the stage may overshoot by `1 + ceil(m / n)` evaluations
+//! per start. Then each start (up to `starts`, then random points) is refined by least squares and
+//! by the exchange. Costs, all through the [`Evaluator`]: a trial is `F` (one evaluation) and a
+//! dense sweep (`ceil(m / n)`); a linearization of the sweep `n_free ceil(m / n)`.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
+use rand_chacha::ChaCha8Rng;
 
-use super::{Refinement, Sqp};
-use crate::model::kinematics::wrap_deg;
-use crate::model::{Linkage, Objective, Vehicle};
-use crate::solve::{Evaluator, FreeLinearization, Problem};
+use super::{Sqp, add_candidate};
+use crate::model::sweep_error::{DenseSweep, SweepLinearization};
+use crate::solve::{
+    ACTIVE_EXTREMUM_TOLERANCE, Certificate, Evaluator, FreeLinearization, Problem, SolverOutput,
+    StopReason,
+};
 
-/// Smallest `|d f / d delta_o|` the angle gradient divides by.
-const MIN_ANGLE_SLOPE: f64 = 1e-9;
+/// A point of a minimax run: the free variables, `F` and the dense sweep there.
+#[derive(Debug, Clone)]
+struct Assessed {
+    z: Vec<f64>,
+    value: f64,
+    sweep: DenseSweep,
+    /// `M(z) - model max` of the last QP solved here (NaN when none was).
+    gap: f64,
+}
 
-impl Sqp {
-    /// One minimax local run from where a least-squares run ended.
-    pub(super) fn minimax_run(
-        &self,
-        evaluator: &mut Evaluator<'_>,
-        start: Refinement,
-    ) -> Refinement {
-        let problem = evaluator.problem();
-        let objective = problem.objective();
-        let merit = structural_errors(problem, &start.z).map_or(f64::INFINITY, |e| max_abs(&e));
-        if !merit.is_finite() || objective.breakdown(&problem.design(&start.z)).penalty > 0.0 {
-            // It does not assemble: the structural error means nothing.
-            return Refinement {
-                merit: f64::INFINITY,
-                ..start
-            };
+impl Assessed {
+    /// Evaluates `F` and the dense sweep at `z` (counted).
+    fn at(evaluator: &mut Evaluator<'_>, z: Vec<f64>) -> Assessed {
+        let value = evaluator.value(&z);
+        let sweep = evaluator.dense_sweep(&z);
+        Assessed {
+            z,
+            value,
+            sweep,
+            gap: f64::NAN,
         }
-        if evaluator.exhausted() {
-            return Refinement { merit, ..start };
-        }
-        let lin = match start.lin {
-            Some(lin) => lin,
-            None => evaluator.linearize(&start.z),
-        };
-        let model = angle_model(problem, &start.z, &lin);
-        let (mut refinement, state) = self.trust_region(
-            evaluator,
-            start.z,
-            start.value,
-            merit,
-            (lin, model),
-            |z, (lin, (eps, slopes)), radius, merit| {
-                let u = self.minimax_step(problem, z, lin, eps, slopes, radius, merit)?;
-                let n = u.len();
-                let predicted_max = (0..eps.len())
-                    .map(|k| (eps[k] + (0..n).map(|j| slopes[(k, j)] * u[j]).sum::<f64>()).abs())
-                    .fold(0.0_f64, f64::max);
-                Some((u, merit - predicted_max))
-            },
-            |trial, _| {
-                if objective.breakdown(&problem.design(trial)).penalty > 0.0 {
-                    f64::INFINITY
-                } else {
-                    structural_errors(problem, trial).map_or(f64::INFINITY, |e| max_abs(&e))
-                }
-            },
-            |evaluator, z| {
-                let lin = evaluator.linearize(z);
-                let model = angle_model(problem, z, &lin);
-                (lin, model)
-            },
-        );
-        refinement.steps += start.steps;
-        refinement.lin = state.map(|(lin, _)| lin);
-        refinement
     }
 
-    /// The minimax step `u` (scaled) at `z`, or `None` when the QP fails.
-    #[allow(clippy::too_many_arguments)]
-    fn minimax_step(
+    /// The certificate of this point.
+    fn certificate(&self) -> Certificate {
+        Certificate {
+            gap_deg: self.gap,
+            active_extrema: active_extrema(&self.sweep, ACTIVE_EXTREMUM_TOLERANCE).len(),
+        }
+    }
+}
+
+/// The sample indices of the local maxima of `|eps|` along each turn's sweep with
+/// `|eps| >= (1 - band) M` (ends count as local maxima against their one neighbour).
+fn active_extrema(sweep: &DenseSweep, band: f64) -> Vec<usize> {
+    let s = &sweep.samples;
+    let floor = (1.0 - band) * sweep.max_abs_deg;
+    let same_turn = |a: usize, b: usize| s[a].turn == s[b].turn;
+    (0..s.len())
+        .filter(|&j| {
+            let e = s[j].error_deg.abs();
+            let below = j == 0 || !same_turn(j - 1, j) || s[j - 1].error_deg.abs() <= e;
+            let above = j + 1 == s.len() || !same_turn(j + 1, j) || s[j + 1].error_deg.abs() < e;
+            e >= floor && below && above
+        })
+        .collect()
+}
+
+/// The active set of the step: the extrema above the band with their neighbours in the same turn.
+fn active_set(sweep: &DenseSweep, band: f64) -> Vec<usize> {
+    let s = &sweep.samples;
+    let mut set: Vec<usize> = Vec::new();
+    for j in active_extrema(sweep, band) {
+        for k in [j.wrapping_sub(1), j, j + 1] {
+            if k < s.len() && s[k].turn == s[j].turn && !set.contains(&k) {
+                set.push(k);
+            }
+        }
+    }
+    set.sort_unstable();
+    set
+}
+
+/// The linearization state of a point: the sweep's error rows in the scaled step and its
+/// constraint rows as least squares reads them.
+struct State {
+    /// `E_j S`, one row per sample.
+    scaled_errors: DMatrix<f64>,
+    /// The sweep's constraints and their Jacobian (free columns), in the form `qp.rs` takes.
+    constraints: FreeLinearization,
+}
+
+impl Sqp {
+    /// The merit `Phi` of a point (see the module docs).
+    fn minimax_merit(&self, sweep: &DenseSweep) -> f64 {
+        if sweep.right_locks || !sweep.max_abs_deg.is_finite() {
+            return f64::INFINITY;
+        }
+        sweep.max_abs_deg + self.settings.violation_price * sweep.penalty.sqrt()
+    }
+
+    /// The sweep linearized at `point` (counted).
+    fn minimax_state(&self, evaluator: &mut Evaluator<'_>, point: &Assessed) -> State {
+        let problem = evaluator.problem();
+        let SweepLinearization {
+            mut error_gradients,
+            linearization,
+        } = evaluator.linearize_sweep(&point.z, &point.sweep);
+        for (j, s) in Self::ranges(problem).iter().enumerate() {
+            error_gradients.column_mut(j).scale_mut(*s);
+        }
+        State {
+            scaled_errors: error_gradients,
+            constraints: FreeLinearization {
+                objective: point.value,
+                linearization,
+            },
+        }
+    }
+
+    /// The step at `point` within `radius`: the scaled step, the model max over the active set
+    /// and the model merit, or `None` when clarabel does not solve the QP.
+    fn exchange_step(
         &self,
         problem: &Problem,
-        z: &[f64],
-        lin: &FreeLinearization,
-        eps: &[f64],
-        slopes: &DMatrix<f64>,
+        point: &Assessed,
+        state: &State,
         radius: f64,
-        merit: f64,
-    ) -> Option<Vec<f64>> {
-        let n = z.len();
-        let data = self.step_data(problem, z, lin, radius);
+    ) -> Option<(Vec<f64>, f64, f64)> {
+        let n = point.z.len();
+        let sweep_problem = problem.with_objective(
+            problem
+                .objective()
+                .at_angles(&point.sweep.left_angles_deg()),
+        );
+        let data = self.step_data(&sweep_problem, &point.z, &state.constraints, radius);
+        let active = active_set(&point.sweep, self.settings.exchange_band);
+        let eps: Vec<f64> = active
+            .iter()
+            .map(|&j| point.sweep.samples[j].error_deg)
+            .collect();
         // v = (u, t, sigma).
         let nv = n + 2;
         let mut p = DMatrix::zeros(nv, nv);
         for i in 0..n {
             p[(i, i)] = self.settings.regularization;
         }
-        // t is priced at 1/M(z), so that the objective is of order one.
         let mut q = vec![0.0; nv];
-        q[n] = 1.0 / merit.max(f64::MIN_POSITIVE);
+        q[n] = 1.0 / point.sweep.max_abs_deg.max(f64::MIN_POSITIVE);
         q[n + 1] = self.settings.slack_penalty;
-        let mut extra = Vec::with_capacity(2 * eps.len());
-        for k in 0..eps.len() {
-            // eps_k + E_k S u <= t and -(eps_k + E_k S u) <= t.
+        let mut extra = Vec::with_capacity(2 * active.len());
+        for (k, &j) in active.iter().enumerate() {
+            // eps_j + E_j S u <= t and -(eps_j + E_j S u) <= t.
             let mut plus = vec![0.0; nv];
             let mut minus = vec![0.0; nv];
-            for j in 0..n {
-                plus[j] = slopes[(k, j)];
-                minus[j] = -slopes[(k, j)];
+            for i in 0..n {
+                plus[i] = state.scaled_errors[(j, i)];
+                minus[i] = -state.scaled_errors[(j, i)];
             }
             plus[n] = -1.0;
             minus[n] = -1.0;
@@ -107,88 +213,184 @@ impl Sqp {
             extra.push((minus, eps[k]));
         }
         let v = self.solve_qp(&data, &p, &q, &extra)?;
-        Some(v[..n].to_vec())
+        let u = v[..n].to_vec();
+        let model_max = active
+            .iter()
+            .map(|&j| {
+                let row = state.scaled_errors.row(j);
+                let slope: f64 = (0..n).map(|i| row[i] * u[i]).sum();
+                (point.sweep.samples[j].error_deg + slope).abs()
+            })
+            .fold(0.0_f64, f64::max);
+        // The constraints' model violation in the units of P (unnormalized), over every row.
+        let ranges = Self::ranges(problem);
+        let d = DVector::from_iterator(n, u.iter().zip(&ranges).map(|(u, s)| u * s));
+        let l = &state.constraints.linearization;
+        let model_constraints = &l.constraints + &l.constraint_jacobian * d;
+        let violation: f64 = model_constraints
+            .iter()
+            .map(|c| c.max(0.0).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        Some((
+            u,
+            model_max,
+            model_max + self.settings.violation_price * violation,
+        ))
     }
-}
 
-/// `eps_k = delta_oA,k - delta_o,k` (eq. 31, degrees) at the precision points, or `None` when some
-/// triangle does not close there (the angle would mean nothing).
-fn structural_errors(problem: &Problem, z: &[f64]) -> Option<Vec<f64>> {
-    let objective: &Objective = problem.objective();
-    let vehicle = objective.vehicle();
-    let x = problem.design(z);
-    let linkage = Linkage::new(vehicle, &x, objective.configuration());
-    objective
-        .precision_deg()
-        .iter()
-        .map(|&inner| {
-            let (s, c) = inner.to_radians().sin_cos();
-            let pose = linkage.pose(s, c);
-            pose.closes()
-                .then(|| precision_error(vehicle, inner, linkage.outer_deg(&pose)).0)
-        })
-        .collect()
-}
-
-fn max_abs(values: &[f64]) -> f64 {
-    values.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
-}
-
-/// `eps_k` (degrees; the pose's angle even where a triangle does not close) and the rows
-/// `E_k S` of the linearized structural error in the scaled step: `E_k = -(180/pi) J_f,k /
-/// (d f_k / d delta_o,k)` (eqs. 2 and 31).
-/// The structural error at a precision point (degrees) and its derivative with respect to
-/// `delta_o`, in the wheels of that turn as the metrics measure it (SPEC §3): for a left turn
-/// (`delta_i >= 0`) `eps = delta_oA(delta_i) - delta_o` (eq. 31), so `d eps / d delta_o = -1`; for
-/// a right-turn point (`delta_i < 0`) the right wheel is inner and the left wheel outer, so
-/// `eps = A(-delta_o) + delta_i` with `A` the Ackermann outer angle of eq. 30, and
-/// `d eps / d delta_o = -A'(-delta_o)`, `A'(t) = 1 / (sin^2 t + ((w/l) sin t + cos t)^2)`.
-fn precision_error(vehicle: &Vehicle, inner_deg: f64, outer_deg: f64) -> (f64, f64) {
-    if inner_deg >= 0.0 {
-        let ackermann = vehicle
-            .ackermann_outer_rad(inner_deg.to_radians())
-            .to_degrees();
-        (wrap_deg(ackermann - outer_deg), -1.0)
-    } else {
-        let right_inner = (-outer_deg).to_radians();
-        let ackermann = vehicle.ackermann_outer_rad(right_inner).to_degrees();
-        let (s, c) = right_inner.sin_cos();
-        let k = vehicle.track_ratio();
-        let slope = 1.0 / (s * s + (k * s + c) * (k * s + c));
-        (wrap_deg(ackermann + inner_deg), -slope)
+    /// One exchange run from `start`; returns the best feasible point it met (if any) and where
+    /// it ended.
+    fn exchange_run(
+        &self,
+        evaluator: &mut Evaluator<'_>,
+        start: Assessed,
+    ) -> (Option<Assessed>, Assessed) {
+        let problem = evaluator.problem();
+        let ranges = Self::ranges(problem);
+        let settings = &self.settings;
+        let mut point = start;
+        let mut merit = self.minimax_merit(&point.sweep);
+        let mut best = point.sweep.feasible().then(|| point.clone());
+        if !merit.is_finite() {
+            return (best, point);
+        }
+        let mut radius = settings.initial_radius;
+        'outer: while !evaluator.exhausted() {
+            let state = self.minimax_state(evaluator, &point);
+            while !evaluator.exhausted() {
+                let Some((u, model_max, model_merit)) =
+                    self.exchange_step(problem, &point, &state, radius)
+                else {
+                    radius *= settings.shrink;
+                    if radius < settings.min_radius {
+                        break 'outer;
+                    }
+                    continue;
+                };
+                point.gap = point.sweep.max_abs_deg - model_max;
+                if let Some(b) = best.as_mut().filter(|b| b.z == point.z) {
+                    b.gap = point.gap;
+                }
+                let predicted = merit - model_merit;
+                let step_norm = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                let on_boundary = step_norm >= 0.99 * radius;
+                if predicted <= settings.tolerance * merit.max(f64::MIN_POSITIVE) {
+                    if !on_boundary {
+                        break 'outer;
+                    }
+                    radius *= settings.shrink;
+                } else {
+                    let trial_z = problem.clamp(
+                        &point
+                            .z
+                            .iter()
+                            .zip(u.iter().zip(&ranges))
+                            .map(|(z, (u, s))| z + u * s)
+                            .collect::<Vec<_>>(),
+                    );
+                    let trial = Assessed::at(evaluator, trial_z);
+                    let trial_merit = self.minimax_merit(&trial.sweep);
+                    let ratio = (merit - trial_merit) / predicted;
+                    if ratio >= settings.accept_ratio && trial_merit < merit {
+                        if ratio > settings.good_ratio && on_boundary {
+                            radius = (radius * settings.grow).min(settings.max_radius);
+                        } else if ratio < settings.poor_ratio {
+                            radius *= settings.shrink;
+                        }
+                        if trial.sweep.feasible()
+                            && best
+                                .as_ref()
+                                .is_none_or(|b| trial.sweep.max_abs_deg < b.sweep.max_abs_deg)
+                        {
+                            best = Some(trial.clone());
+                        }
+                        point = trial;
+                        merit = trial_merit;
+                        if radius < settings.min_radius {
+                            break 'outer;
+                        }
+                        continue 'outer;
+                    }
+                    radius *= settings.shrink;
+                }
+                if radius < settings.min_radius {
+                    break 'outer;
+                }
+            }
+        }
+        (best, point)
     }
-}
 
-fn angle_model(problem: &Problem, z: &[f64], lin: &FreeLinearization) -> (Vec<f64>, DMatrix<f64>) {
-    let objective = problem.objective();
-    let vehicle = objective.vehicle();
-    let ratio = vehicle.track_ratio();
-    let x = problem.design(z);
-    let linkage = Linkage::new(vehicle, &x, objective.configuration());
-    let ranges = Sqp::ranges(problem);
-    let n = z.len();
-    let precision = objective.precision_deg();
-    let mut eps = Vec::with_capacity(precision.len());
-    let mut slopes = DMatrix::zeros(precision.len(), n);
-    for (k, &inner_deg) in precision.iter().enumerate() {
-        let inner = inner_deg.to_radians();
-        let (s, c) = inner.sin_cos();
-        let pose = linkage.pose(s, c);
-        let outer_deg = linkage.outer_deg(&pose);
-        let outer = outer_deg.to_radians();
-        let (error, derror_douter) = precision_error(vehicle, inner_deg, outer_deg);
-        eps.push(error);
-        // d f / d delta_o of eq. 2.
-        let slope = -(inner - outer).cos() - ratio * s * outer.cos();
-        let slope = if slope.abs() < MIN_ANGLE_SLOPE {
-            MIN_ANGLE_SLOPE.copysign(slope)
-        } else {
-            slope
-        };
-        for j in 0..n {
-            let dangle = lin.linearization.jacobian[(k, j)] / slope;
-            slopes[(k, j)] = derror_douter * dangle.to_degrees() * ranges[j];
+    /// The minimax solver: assess every start, then least squares and the exchange from each start
+    /// (up to `starts`, then random points) until the budget is spent; prefer the best feasible
+    /// point met, with its certificate.
+    pub(super) fn solve_minimax(
+        &self,
+        evaluator: &mut Evaluator<'_>,
+        rng: &mut ChaCha8Rng,
+        starts: &[Vec<f64>],
+    ) -> SolverOutput {
+        let problem = evaluator.problem();
+        let ranges = Self::ranges(problem);
+        let mut best: Option<Assessed> = None;
+        let mut assessed: Vec<Vec<f64>> = Vec::new();
+        for start in starts {
+            let z = problem.clamp(start);
+            if assessed.contains(&z) {
+                continue;
+            }
+            assessed.push(z.clone());
+            let point = Assessed::at(evaluator, z);
+            if point.sweep.feasible() {
+                prefer(evaluator, &mut best, point);
+            }
+        }
+        let mut given = assessed.iter().take(self.settings.starts);
+        let mut candidates: Vec<(f64, Vec<f64>)> = Vec::new();
+        while !evaluator.exhausted() {
+            let start = match given.next() {
+                Some(z) => z.clone(),
+                None => problem.random_point(rng),
+            };
+            let local = self.least_squares_run(evaluator, start);
+            if evaluator.exhausted() {
+                break;
+            }
+            let from = Assessed::at(evaluator, local.z);
+            let (found, end) = self.exchange_run(evaluator, from);
+            if let Some(point) = found {
+                add_candidate(&mut candidates, &ranges, point.sweep.max_abs_deg, &point.z);
+                let gap = if end.z == point.z { end.gap } else { point.gap };
+                prefer(evaluator, &mut best, Assessed { gap, ..point });
+            }
+        }
+        let mut candidates: Vec<Vec<f64>> = candidates.into_iter().map(|(_, z)| z).collect();
+        if let Some(b) = &best {
+            candidates.retain(|z| *z != b.z);
+            candidates.insert(0, b.z.clone());
+        }
+        if candidates.is_empty()
+            && let Some((_, z)) = evaluator.result()
+        {
+            candidates.push(z.to_vec());
+        }
+        SolverOutput {
+            stop: StopReason::Budget,
+            candidates,
         }
     }
-    (eps, slopes)
+}
+
+/// States `point` as the run's result if it is the first feasible one or beats `best` on the
+/// dense-sweep maximum.
+fn prefer(evaluator: &mut Evaluator<'_>, best: &mut Option<Assessed>, point: Assessed) {
+    if best
+        .as_ref()
+        .is_none_or(|b| point.sweep.max_abs_deg < b.sweep.max_abs_deg)
+    {
+        evaluator.prefer(point.value, &point.z);
+        evaluator.certify(point.certificate());
+        *best = Some(point);
+    }
 }

@@ -81,7 +81,9 @@ mod trust_region;
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
-use super::{Evaluator, FreeLinearization, Problem, Solver, SolverOutput, StopReason};
+use super::{
+    Evaluator, FreeLinearization, ObjectiveKind, Problem, Solver, SolverOutput, StopReason,
+};
 
 /// What each step minimizes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
@@ -90,7 +92,8 @@ pub enum SqpObjective {
     /// The Gauss–Newton model `1/2 |r + J d|^2` of the residuals (the objective `F`).
     #[default]
     LeastSquares,
-    /// `max_k |eps_k|` at the precision points, in epigraph form (the metric the paper reports).
+    /// `max_j |eps_j|` over the dense sweep among designs that meet every constraint there
+    /// (SPEC §7), by the exchange method of `minimax.rs` (the metric the paper reports).
     Minimax,
 }
 
@@ -133,6 +136,12 @@ pub struct SqpSettings {
     pub tolerance: f64,
     /// Regularization `mu` of the step (default 1e-10; finite, `>= 0`).
     pub regularization: f64,
+    /// Minimax: price `rho_v` (degrees per unit of `sqrt(P)` at the sweep points) of a constraint
+    /// violation in the merit (default 1e3; finite, `> 0`).
+    pub violation_price: f64,
+    /// Minimax: the exchange's band `delta`: local maxima of `|eps|` above `(1 - delta) M` enter
+    /// the active set (default 0.5; in `(0, 1]`).
+    pub exchange_band: f64,
 }
 
 impl Default for SqpSettings {
@@ -152,6 +161,8 @@ impl Default for SqpSettings {
             slack_penalty: 1e4,
             tolerance: 1e-10,
             regularization: 1e-10,
+            violation_price: 1e3,
+            exchange_band: 0.5,
         }
     }
 }
@@ -234,6 +245,18 @@ impl SqpSettings {
             s.regularization >= 0.0,
             "non-negative",
         )?;
+        check(
+            "violation_price",
+            s.violation_price,
+            s.violation_price > 0.0,
+            "positive",
+        )?;
+        check(
+            "exchange_band",
+            s.exchange_band,
+            s.exchange_band > 0.0 && s.exchange_band <= 1.0,
+            "in (0, 1]",
+        )?;
         Ok(())
     }
 }
@@ -280,15 +303,12 @@ impl Sqp {
             .collect()
     }
 
-    /// One local run from `start` (clamped into the bounds): least squares to convergence, then,
-    /// in `minimax` mode and if it assembles, minimax. Stops early when the budget is spent.
+    /// One least-squares local run from `start` (clamped into the bounds) to convergence; stops
+    /// early when the budget is spent. (In `minimax` mode every start is refined by it before the
+    /// exchange of `minimax.rs`.)
     pub fn refine(&self, evaluator: &mut Evaluator<'_>, start: &[f64]) -> Refinement {
         let start = evaluator.problem().clamp(start);
-        let local = self.least_squares_run(evaluator, start);
-        match self.settings.objective {
-            SqpObjective::LeastSquares => local,
-            SqpObjective::Minimax => self.minimax_run(evaluator, local),
-        }
+        self.least_squares_run(evaluator, start)
     }
 }
 
@@ -335,11 +355,12 @@ impl Solver for Sqp {
                 candidates: vec![Vec::new()],
             };
         }
+        if self.settings.objective == SqpObjective::Minimax {
+            return self.solve_minimax(evaluator, rng, starts);
+        }
         let ranges = Self::ranges(problem);
         let mut given = starts.iter().take(self.settings.starts);
         let mut candidates: Vec<(f64, Vec<f64>)> = Vec::new();
-        // Minimax: the best by max error, with its F, stated to the evaluator as the result.
-        let mut minimax_best: Option<(f64, f64, Vec<f64>)> = None;
         while !evaluator.exhausted() {
             let start = match given.next() {
                 Some(z) => problem.clamp(z),
@@ -347,15 +368,6 @@ impl Solver for Sqp {
             };
             let local = self.refine(evaluator, &start);
             add_candidate(&mut candidates, &ranges, local.merit, &local.z);
-            if self.settings.objective == SqpObjective::Minimax
-                && local.merit.is_finite()
-                && minimax_best
-                    .as_ref()
-                    .is_none_or(|(merit, _, _)| local.merit < *merit)
-            {
-                evaluator.prefer(local.value, &local.z);
-                minimax_best = Some((local.merit, local.value, local.z));
-            }
         }
         let mut candidates: Vec<Vec<f64>> = candidates.into_iter().map(|(_, z)| z).collect();
         if candidates.is_empty()
@@ -366,6 +378,13 @@ impl Solver for Sqp {
         SolverOutput {
             stop: StopReason::Budget,
             candidates,
+        }
+    }
+
+    fn objective_kind(&self) -> ObjectiveKind {
+        match self.settings.objective {
+            SqpObjective::LeastSquares => ObjectiveKind::LeastSquares,
+            SqpObjective::Minimax => ObjectiveKind::Minimax,
         }
     }
 }
