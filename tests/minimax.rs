@@ -40,10 +40,11 @@ fn symmetric_problem(t: Configuration, floor: Option<f64>) -> Problem {
 }
 
 /// The dense-sweep objective of SPEC §7 at a design: `Some(max |eps|)` among designs that meet
-/// every constraint on the sweep, else `None`.
+/// every constraint at every sweep point and every precision point, else `None`.
 fn minimax_objective(problem: &Problem, x: &Design) -> Option<f64> {
     let sweep = dense_sweep(problem.objective(), x);
-    sweep.feasible().then_some(sweep.max_abs_deg)
+    let precision = problem.objective().breakdown(x).penalty;
+    (sweep.feasible() && precision == 0.0).then_some(sweep.max_abs_deg)
 }
 
 /// Golden-section search of a unimodal function on `[lo, hi]` to `tol`.
@@ -139,9 +140,10 @@ fn minimax_restores_a_start_where_the_transmission_penalty_acts() {
     let (_, z) = evaluator.result().expect("evaluated");
     let x = problem.design(z);
     let sweep = dense_sweep(problem.objective(), &x);
-    assert!(sweep.feasible(), "{sweep:?}");
+    assert!(minimax_objective(&problem, &x).is_some(), "{sweep:?}");
     let m = metrics::evaluate(problem.objective(), &x, 401);
     assert_eq!(m.status, metrics::Status::Ok);
+    assert!(!m.right_locks);
     assert!(m.min_transmission_deg >= floor - 1e-9, "{m:?}");
     assert!(m.min_transmission_right_deg >= floor - 1e-9, "{m:?}");
     println!(
@@ -166,7 +168,8 @@ fn a_dense_sweep_costs_ceil_m_over_n_evaluations() {
     let sweep = evaluator.dense_sweep(&z);
     assert_eq!(evaluator.used(), 20);
     evaluator.linearize_sweep(&z, &sweep);
-    assert_eq!(evaluator.used(), 20 + 6 * 20);
+    // n_free dense sweeps and n_free for the precision points' constraint rows.
+    assert_eq!(evaluator.used(), 20 + 6 * (20 + 1));
     let both = symmetric_problem(Configuration::PAPER, None);
     let evaluator = Evaluator::new(&both, 1_000);
     assert_eq!(evaluator.sweep_cost(), 20); // ceil(802 / 41)

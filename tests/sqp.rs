@@ -196,10 +196,16 @@ fn evaluations_stay_within_one_step_of_the_budget_and_are_reported() {
         for objective in [SqpObjective::LeastSquares, SqpObjective::Minimax] {
             for budget in [1, n - 1, n, n + 1, 50, 777] {
                 let outcome = run(&sqp(objective), problem, budget, &mut rng(3));
-                // One step is a linearization (n) and a trial point (1); the solver checks the
-                // budget before each, so it overshoots by less than one step.
+                // One least-squares step is a linearization (n) and a trial point (1); the solver
+                // checks the budget before each, so it overshoots by less than one step. The
+                // exchange's largest indivisible piece is a sweep linearization, n (c + 1) with c
+                // the cost of a dense sweep (SPEC §7).
+                let step = match objective {
+                    SqpObjective::LeastSquares => n + 1,
+                    SqpObjective::Minimax => n * (Evaluator::new(problem, 0).sweep_cost() + 1),
+                };
                 assert!(
-                    outcome.evaluations >= budget && outcome.evaluations < budget + n + 1,
+                    outcome.evaluations >= budget && outcome.evaluations < budget + step,
                     "{objective:?} n = {n}: {} for {budget}",
                     outcome.evaluations
                 );

@@ -38,7 +38,9 @@
 //! set) at the sweep's left-wheel angles, through [`Objective::at_angles`]: whatever the
 //! objective's definition of a constraint, the sweep uses the same one. `P` at the sweep (eq. 13
 //! at the sweep points) is zero exactly when the design assembles and meets the floor at every
-//! sweep point.
+//! sweep point. The linearization also carries the rows at the objective's precision points
+//! (after the sweep's), where SPEC §7 states the floor: a design that locks in a right turn
+//! before the last right-turn precision point violates an assembly row there.
 //!
 //! The model knows nothing of solvers: counting what this costs is the caller's business.
 
@@ -93,11 +95,11 @@ pub struct DenseSweep {
 }
 
 impl DenseSweep {
-    /// True when the design assembles and meets the objective's constraints at every sample, and
-    /// (with `turns = "both"`) steers the right wheel to full lock: the designs among which
-    /// SPEC §7's minimax objective is taken.
+    /// True when the design assembles and meets the objective's constraints at every sample (a
+    /// right turn that locks is swept up to its lock, SPEC §3; the precision points' constraints,
+    /// which a lock before the last right-turn precision point violates, are the objective's).
     pub fn feasible(&self) -> bool {
-        self.penalty == 0.0 && !self.right_locks && self.max_abs_deg.is_finite()
+        self.penalty == 0.0 && self.max_abs_deg.is_finite()
     }
 
     /// The samples' left-wheel angles (degrees), in order.
@@ -175,21 +177,30 @@ pub struct SweepLinearization {
     /// `d eps_j / dx`, one row per sample, six columns (eq. 16; degrees per unit, `beta` in
     /// degrees).
     pub error_gradients: DMatrix<f64>,
-    /// The objective's linearization at the samples' left-wheel angles (its constraints are the
-    /// sweep's constraint rows).
+    /// The objective's linearization at [`constraint_angles_deg`] (its constraints are the
+    /// sweep's constraint rows, then the precision points').
     pub linearization: Linearization,
 }
 
 /// Smallest `|d f / d delta_o|` (and `|d delta_o / d delta_i|`) divided by.
 const MIN_SLOPE: f64 = 1e-12;
 
-/// The linearization of `sweep` (made by [`dense_sweep`] at `x`).
+/// The angles (degrees, left wheel) of the constraint rows of [`linearize_sweep`]: the samples'
+/// left-wheel angles, then the objective's precision points.
+pub fn constraint_angles_deg(objective: &Objective, sweep: &DenseSweep) -> Vec<f64> {
+    let mut angles = sweep.left_angles_deg();
+    angles.extend_from_slice(objective.precision_deg());
+    angles
+}
+
+/// The linearization of `sweep` (made by [`dense_sweep`] at `x`): error rows at the samples,
+/// constraint rows at [`constraint_angles_deg`].
 pub fn linearize_sweep(
     objective: &Objective,
     x: &Design,
     sweep: &DenseSweep,
 ) -> SweepLinearization {
-    let angles = sweep.left_angles_deg();
+    let angles = constraint_angles_deg(objective, sweep);
     let linearization = objective.at_angles(&angles).linearize(x);
     let ratio = objective.vehicle().track_ratio();
     let safe = |v: f64| {

@@ -27,7 +27,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::model::design::N_VARS;
 use crate::model::sweep_error::{self, DenseSweep, SweepLinearization};
-use crate::model::{Design, Linearization, Objective};
+use crate::model::{Breakdown, Design, Linearization, Objective};
 
 /// The objective over the free design variables, within bounds.
 #[derive(Debug, Clone)]
@@ -204,6 +204,16 @@ impl<'a> Evaluator<'a> {
         value
     }
 
+    /// `F` with its parts at a point (in the bounds); counts one evaluation, as [`Evaluator::value`].
+    pub fn breakdown(&mut self, z: &[f64]) -> Breakdown {
+        debug_assert!(self.problem.contains(z), "{z:?} is out of bounds");
+        let x = self.problem.design(z);
+        let breakdown = self.problem.objective.breakdown(&x);
+        self.used += 1;
+        self.record(breakdown.objective, z, &x);
+        breakdown
+    }
+
     /// Residuals, constraints and their Jacobians in the free variables; counts `n_free`
     /// evaluations (what a forward-difference Jacobian would cost, SPEC §4) and records the value.
     pub fn linearize(&mut self, z: &[f64]) -> FreeLinearization {
@@ -243,11 +253,12 @@ impl<'a> Evaluator<'a> {
         sweep_error::dense_sweep(self.problem.objective(), &self.problem.design(z))
     }
 
-    /// The exact linearization of `sweep` (made at `z`), its Jacobians in the free variables only;
-    /// counts `n_free` dense-sweep evaluations.
+    /// The exact linearization of `sweep` (made at `z`) with the constraint rows at the precision
+    /// points too, its Jacobians in the free variables only; counts `n_free` dense-sweep
+    /// evaluations and `n_free` for the precision points.
     pub fn linearize_sweep(&mut self, z: &[f64], sweep: &DenseSweep) -> SweepLinearization {
         debug_assert!(self.problem.contains(z), "{z:?} is out of bounds");
-        self.used += self.problem.dimension() as u64 * self.sweep_cost();
+        self.used += self.problem.dimension() as u64 * (self.sweep_cost() + 1);
         let x = self.problem.design(z);
         let mut lin = sweep_error::linearize_sweep(self.problem.objective(), &x, sweep);
         if self.problem.dimension() < N_VARS {

@@ -6,12 +6,15 @@
 //!
 //! At a point `z` the dense sweep ([`crate::model::sweep_error`]) gives the errors `eps_j(z)` at
 //! the `m` sweep points (both turns when `turns = "both"`), `M(z) = max_j |eps_j(z)|` (the metric
-//! the run reports), and `P_s(z)`, the penalty of eq. 13 at the sweep points (zero exactly when
-//! the linkage assembles and meets the objective's constraints, the transmission floor among
-//! them, at every sweep point). Steps are accepted on the exact-penalty merit
+//! the run reports), and `P_s(z)`, the penalty of eq. 13 at the sweep points and at the precision
+//! points (zero exactly when the linkage assembles and meets the objective's constraints, the
+//! transmission floor among them, at every sweep point and every precision point, where SPEC §7
+//! states the floor; a right turn that locks before its last precision point violates an
+//! assembly constraint there). `F` and `P` at the precision points come from one evaluation.
+//! Steps are accepted on the exact-penalty merit
 //!
 //! ```text
-//! Phi(z) = M(z) + rho_v sqrt(P_s(z))         (infinite if the right turn locks, turns = "both")
+//! Phi(z) = M(z) + rho_v sqrt(P_s(z))
 //! ```
 //!
 //! so a start that violates a constraint slightly (a least-squares optimum a hair outside the
@@ -23,7 +26,7 @@
 //! included) with `|eps_j| >= (1 - delta) M(z)`, together with its two sweep neighbours (so that
 //! an extremum that moves by one sweep point is still modelled). With the exact gradients
 //! `E_j = d eps_j / dz` of the dense sweep and its constraint rows `c_i + C_i d <= tau_i` at every
-//! sweep point (normalized and targeted as in least squares, with the same elastic slack
+//! sweep point and precision point (normalized and targeted as in least squares, with the same elastic slack
 //! `sigma`; `qp.rs`), each step solves the epigraph QP
 //!
 //! ```text
@@ -56,13 +59,18 @@
 //! earlier results must be judged), so the stage may overshoot by `1 + ceil(m / n)` evaluations
 //! per start. Then each start (up to `starts`, then random points) is refined by least squares and
 //! by the exchange. Costs, all through the [`Evaluator`]: a trial is `F` (one evaluation) and a
-//! dense sweep (`ceil(m / n)`); a linearization of the sweep `n_free ceil(m / n)`.
+//! dense sweep (`ceil(m / n)`); a linearization of the sweep `n_free (ceil(m / n) + 1)` (the
+//! sweep's rows and the precision points').
+//!
+//! The sweep is the metrics' grid, so the objective is exactly the reported `max_err_deg` (and
+//! `max_err_right_deg`); extrema are not polished between grid points, since SPEC §7 defines the
+//! objective on the `sweep_points` grid.
 
 use nalgebra::{DMatrix, DVector};
 use rand_chacha::ChaCha8Rng;
 
 use super::{Sqp, add_candidate};
-use crate::model::sweep_error::{DenseSweep, SweepLinearization};
+use crate::model::sweep_error::{DenseSweep, SweepLinearization, constraint_angles_deg};
 use crate::solve::{
     ACTIVE_EXTREMUM_TOLERANCE, Certificate, Evaluator, FreeLinearization, Problem, SolverOutput,
     StopReason,
@@ -74,6 +82,8 @@ struct Assessed {
     z: Vec<f64>,
     value: f64,
     sweep: DenseSweep,
+    /// `P` at the sweep points and at the precision points.
+    penalty: f64,
     /// `M(z) - model max` of the last QP solved here (NaN when none was).
     gap: f64,
 }
@@ -81,14 +91,20 @@ struct Assessed {
 impl Assessed {
     /// Evaluates `F` and the dense sweep at `z` (counted).
     fn at(evaluator: &mut Evaluator<'_>, z: Vec<f64>) -> Assessed {
-        let value = evaluator.value(&z);
+        let breakdown = evaluator.breakdown(&z);
         let sweep = evaluator.dense_sweep(&z);
         Assessed {
             z,
-            value,
+            value: breakdown.objective,
+            penalty: sweep.penalty + breakdown.penalty,
             sweep,
             gap: f64::NAN,
         }
+    }
+
+    /// True when the design meets every constraint at every sweep and precision point.
+    fn feasible(&self) -> bool {
+        self.penalty == 0.0 && self.sweep.max_abs_deg.is_finite()
     }
 
     /// The certificate of this point.
@@ -142,11 +158,11 @@ struct State {
 
 impl Sqp {
     /// The merit `Phi` of a point (see the module docs).
-    fn minimax_merit(&self, sweep: &DenseSweep) -> f64 {
-        if sweep.right_locks || !sweep.max_abs_deg.is_finite() {
+    fn minimax_merit(&self, point: &Assessed) -> f64 {
+        if !point.sweep.max_abs_deg.is_finite() {
             return f64::INFINITY;
         }
-        sweep.max_abs_deg + self.settings.violation_price * sweep.penalty.sqrt()
+        point.sweep.max_abs_deg + self.settings.violation_price * point.penalty.sqrt()
     }
 
     /// The sweep linearized at `point` (counted).
@@ -178,11 +194,8 @@ impl Sqp {
         radius: f64,
     ) -> Option<(Vec<f64>, f64, f64)> {
         let n = point.z.len();
-        let sweep_problem = problem.with_objective(
-            problem
-                .objective()
-                .at_angles(&point.sweep.left_angles_deg()),
-        );
+        let angles = constraint_angles_deg(problem.objective(), &point.sweep);
+        let sweep_problem = problem.with_objective(problem.objective().at_angles(&angles));
         let data = self.step_data(&sweep_problem, &point.z, &state.constraints, radius);
         let active = active_set(&point.sweep, self.settings.exchange_band);
         let eps: Vec<f64> = active
@@ -250,8 +263,8 @@ impl Sqp {
         let ranges = Self::ranges(problem);
         let settings = &self.settings;
         let mut point = start;
-        let mut merit = self.minimax_merit(&point.sweep);
-        let mut best = point.sweep.feasible().then(|| point.clone());
+        let mut merit = self.minimax_merit(&point);
+        let mut best = point.feasible().then(|| point.clone());
         if !merit.is_finite() {
             return (best, point);
         }
@@ -290,7 +303,7 @@ impl Sqp {
                             .collect::<Vec<_>>(),
                     );
                     let trial = Assessed::at(evaluator, trial_z);
-                    let trial_merit = self.minimax_merit(&trial.sweep);
+                    let trial_merit = self.minimax_merit(&trial);
                     let ratio = (merit - trial_merit) / predicted;
                     if ratio >= settings.accept_ratio && trial_merit < merit {
                         if ratio > settings.good_ratio && on_boundary {
@@ -298,7 +311,7 @@ impl Sqp {
                         } else if ratio < settings.poor_ratio {
                             radius *= settings.shrink;
                         }
-                        if trial.sweep.feasible()
+                        if trial.feasible()
                             && best
                                 .as_ref()
                                 .is_none_or(|b| trial.sweep.max_abs_deg < b.sweep.max_abs_deg)
@@ -342,7 +355,7 @@ impl Sqp {
             }
             assessed.push(z.clone());
             let point = Assessed::at(evaluator, z);
-            if point.sweep.feasible() {
+            if point.feasible() {
                 prefer(evaluator, &mut best, point);
             }
         }

@@ -21,19 +21,10 @@
 //!                      sigma >= 0
 //! ```
 //!
-//! `minimax` (the largest structural error at the precision points, eq. 31, in epigraph form):
-//!
-//! ```text
-//! minimize_{u, t, sigma}  t + 1/2 mu |u|^2 + rho_s sigma
-//! subject to              -t <= eps_k + E_k S u <= t                      (every precision point k)
-//!                         the same bounds, trust region and constraint rows
-//! ```
-//!
-//! with `eps_k = delta_oA,k - delta_o,k` in degrees (eq. 31, `delta_oA` of eq. 30) and
-//! `E_k = -(180/pi) d delta_o,k / dx`. The angle's gradient comes from the exact Jacobian of the
-//! residual of eq. 2: `f` depends on `x` only through `delta_o` at a fixed `delta_i`, so
-//! `d delta_o / dx = (d f / dx) / (d f / d delta_o)` with
-//! `d f / d delta_o = -cos(delta_i - delta_o) - (w/l) sin(delta_i) cos(delta_o)` (radians).
+//! `minimax` minimizes the largest structural error (eq. 31) over the dense sweep among designs
+//! that meet every constraint there (SPEC §7), by the exchange method of `minimax.rs`: an
+//! epigraph QP over an active set of sweep extrema, with the constraint rows of every sweep point
+//! and the same elastic slack (its docs state the maths).
 //!
 //! The assembly target `tau_i` keeps the linkage assembling with a relative margin `m`
 //! (`tau_i = -m n_i`), except where the current point already lies inside the margin band
@@ -49,9 +40,7 @@
 //! `least_squares` accepts on `rho = (F(z) - F(z + d)) / (m(0) - m(d))`, where `F` is the objective
 //! (eq. 12) evaluated through the [`Evaluator`] and `m(d) = |r_A + J_A d|^2 + kappa sum_i
 //! max(0, c_i + C_i d)^2` is the Gauss–Newton model of the whole `F` (eqs. 12–14 linearized;
-//! `m(0) = F(z)`). `minimax` accepts on the actual vs. predicted reduction of
-//! `M(z) = max_k |eps_k(z)|`, the model being `max_k |eps_k + E_k d|`; a trial point that does not
-//! assemble at every precision point (positive penalty) is rejected. The region grows by `grow`
+//! `m(0) = F(z)`); `minimax.rs` states its own acceptance. The region grows by `grow`
 //! after a good step (`rho > good_ratio` with the step on the region's boundary), shrinks by
 //! `shrink` after a poor one (`rho < poor_ratio`) and after a rejected step (`rho < accept_ratio`)
 //! or a QP that clarabel does not solve (a status other than `Solved` / `AlmostSolved`).
@@ -61,7 +50,7 @@
 //! is stationary). Then the solver restarts from the next start handed in (up to `starts` of
 //! them), then from random points drawn from the run's generator, until the budget is spent.
 //! In `minimax` mode each start is first refined by `least_squares` (the smooth problem, whose
-//! optimum is a good start for the nonsmooth one) and then, if it assembles, by `minimax`.
+//! optimum is a good start for the nonsmooth one) and then by the exchange.
 //!
 //! Costs: one linearization is `n_free` evaluations, each trial point one. A rejected step reuses
 //! the linearization. The solver checks [`Evaluator::exhausted`] before every linearization and
@@ -70,8 +59,9 @@
 //! # Files
 //!
 //! `qp.rs` assembles and solves the QP of one step (bounds, trust region, constraint rows and any
-//! extra rows such as the minimax epigraph); `trust_region.rs` is the trust-region loop shared by
-//! both objectives; `least_squares.rs` and `minimax.rs` are the two objectives' steps and runs.
+//! extra rows such as the minimax epigraph); `trust_region.rs` is the least-squares trust-region
+//! loop; `least_squares.rs` and `minimax.rs` are the two objectives' steps and runs (the exchange
+//! keeps its own loop: it accepts on the dense sweep and rebuilds its active set there).
 
 mod least_squares;
 mod minimax;
@@ -281,8 +271,7 @@ pub struct Refinement {
     pub z: Vec<f64>,
     /// `F` there.
     pub value: f64,
-    /// Its merit: `F` for least squares, `max_k |eps_k|` (degrees, at the precision points) for
-    /// minimax (infinite if it does not assemble there).
+    /// Its merit, `F`.
     pub merit: f64,
     /// QPs solved (steps tried, accepted or not).
     pub steps: usize,
