@@ -261,6 +261,13 @@ fn settings_are_checked_at_their_edges() {
         ("tolerance", Box::new(|s| s.tolerance = -1e-12)),
         ("tolerance", Box::new(|s| s.tolerance = 1.0)),
         ("regularization", Box::new(|s| s.regularization = -1e-12)),
+        ("abandon_radius", Box::new(|s| s.abandon_radius = -1e-12)),
+        ("abandon_radius", Box::new(|s| s.abandon_radius = 0.11)),
+        ("abandon_margin", Box::new(|s| s.abandon_margin = -1e-12)),
+        (
+            "abandon_margin",
+            Box::new(|s| s.abandon_margin = f64::INFINITY),
+        ),
     ];
     for (field, change) in &rejected {
         let err = with(change.as_ref()).expect_err(field);
@@ -276,6 +283,9 @@ fn settings_are_checked_at_their_edges() {
         Box::new(|s| s.tolerance = 0.0),
         Box::new(|s| s.regularization = 0.0),
         Box::new(|s| s.starts = 0),
+        Box::new(|s| s.abandon_radius = 0.0),
+        Box::new(|s| s.abandon_radius = 0.1),
+        Box::new(|s| s.abandon_margin = 0.0),
     ];
     for change in &accepted {
         assert_eq!(with(change.as_ref()), Ok(()));
@@ -374,4 +384,69 @@ fn minimax_over_both_turns_lowers_the_worse_direction() {
     let minimax = run(&sqp(SqpObjective::Minimax), &problem, 20_000, &mut rng(3));
     let (ls, mm) = (worse(&least_squares), worse(&minimax));
     assert!(mm < ls - 0.005, "minimax {mm} vs least squares {ls}");
+}
+
+/// The closed-form least-squares step (an active-set Cholesky solve with its KKT conditions
+/// checked) is the QP's solution: on seeded random points and trust-region radii where it
+/// applies, clarabel's step has the same QP objective within clarabel's gap tolerance (1e-8,
+/// so within 1e-7 here), never a lower one, and the same step as far as the objective's curvature
+/// pins it (`1/2 du' H du <= dq`; the steps differ only along directions the model barely sees). The objective is recomputed here from the
+/// linearization: `q(u) = (|r_A + J_A S u|^2 - |r_A|^2) / F + mu/2 |u|^2` (module docs).
+#[test]
+fn closed_form_step_agrees_with_the_qp() {
+    use nalgebra::{DMatrix, DVector};
+    use steerbench::solve::sqp::StepPath;
+    let problem = paper_problem();
+    let solver = sqp(SqpObjective::LeastSquares);
+    let mu = solver.settings.regularization;
+    let ranges: Vec<f64> = UPPER.iter().zip(&LOWER).map(|(h, l)| h - l).collect();
+    let mut generator = rng(11);
+    let mut agreed = 0;
+    for trial in 0..200 {
+        let random = problem.random_point(&mut generator);
+        let z: Vec<f64> = if trial % 2 == 0 {
+            random
+        } else {
+            // Near the published optimum, where the bounds bind.
+            PUBLIC_DESIGN
+                .iter()
+                .zip(&random)
+                .map(|(p, r)| p + 0.01 * (r - p))
+                .collect()
+        };
+        let radius = [0.3, 0.1, 0.01, 1e-3][trial % 4];
+        let mut evaluator = Evaluator::new(&problem, 100);
+        let lin = evaluator.linearize(&z);
+        let Some((closed, StepPath::ClosedForm)) =
+            solver.least_squares_step(&problem, &z, &lin, radius, true)
+        else {
+            continue;
+        };
+        let (qp, path) = solver
+            .least_squares_step(&problem, &z, &lin, radius, false)
+            .expect("clarabel solves it");
+        assert_eq!(path, StepPath::Qp);
+        let js = DMatrix::from_fn(21, 6, |k, j| lin.linearization.jacobian[(k, j)] * ranges[j]);
+        let r = lin.linearization.residuals.rows(0, 21).into_owned();
+        let q = |u: &[f64]| {
+            let u = DVector::from_column_slice(u);
+            ((&r + &js * &u).norm_squared() - r.norm_squared()) / lin.objective
+                + 0.5 * mu * u.norm_squared()
+        };
+        let (q_closed, q_qp) = (q(&closed), q(&qp));
+        assert!(
+            q_closed <= q_qp + 1e-9 && q_qp - q_closed <= 1e-7 + 1e-6 * q_closed.abs(),
+            "trial {trial}: q {q_closed:e} (closed form) vs {q_qp:e} (QP)"
+        );
+        let hessian = js.transpose() * &js * (2.0 / lin.objective) + DMatrix::identity(6, 6) * mu;
+        // u* minimizes the convex q over the feasible set, so q(u) - q(u*) >= 1/2 du' H du.
+        let du = DVector::from_iterator(6, qp.iter().zip(&closed).map(|(a, b)| a - b));
+        let curvature = 0.5 * du.dot(&(&hessian * &du));
+        assert!(
+            curvature <= (q_qp - q_closed).max(0.0) + 1e-9,
+            "trial {trial}: closed form {closed:?} vs QP {qp:?}"
+        );
+        agreed += 1;
+    }
+    assert!(agreed >= 50, "only {agreed} closed-form steps");
 }

@@ -1,40 +1,83 @@
 //! The least-squares objective: the Gauss–Newton step of eq. 12 and its local run (the
 //! `least_squares` QP of the module docs).
+//!
+//! # The closed-form path
+//!
+//! Write the QP's objective in `u` as `1/2 u' H u + g' u` with `H = w (J_A S)'(J_A S) + mu I` and
+//! `g = w (J_A S)' r_A` (`w = 2 / F(z)`, the scaling of the module docs). The QP is convex, so a
+//! point that satisfies its KKT conditions is its solution. Let `A` be a set of step components
+//! held at one of their bounds `l_i <= u_i <= h_i` and `F` the rest; `u_F` solves
+//! `H_FF u_F = -(g_F + H_FA u_A)` (a Cholesky solve, `H` being positive definite). If `u_F` lies
+//! strictly inside its bounds, every held component's gradient `(H u + g)_i` pushes against its
+//! bound (`<= 0` at `h_i`, `>= 0` at `l_i`), and no linearized constraint row is violated
+//! (`(c_i + C_i S u) / n_i <= tau_i / n_i`), then `(u, sigma = 0)` is the QP's solution: `u` is
+//! the minimum over the box (KKT of the box QP) and lies in the smaller feasible set, and the
+//! slack costs `rho_s sigma >= 0`. The held set starts empty (the Levenberg–Marquardt /
+//! Gauss–Newton step itself) and takes in, a few times at most, the components that leave their
+//! box; whenever any of these checks fails the step is left to clarabel.
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{Refinement, Sqp};
+use super::qp::StepData;
+use super::{Refinement, Sqp, SqpObjective};
 use crate::solve::{Evaluator, FreeLinearization, Problem};
 
+/// How a least-squares step was computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepPath {
+    /// By the Cholesky solve of the module docs (the KKT conditions checked).
+    ClosedForm,
+    /// By clarabel.
+    Qp,
+}
+
+/// The quadratic model `1/2 u' H u + g' u` of one least-squares step in the scaled step.
+struct Quadratic {
+    h: DMatrix<f64>,
+    g: DVector<f64>,
+}
+
 impl Sqp {
-    /// The least-squares step `u` (scaled) at `z`, or `None` when the QP fails.
-    fn least_squares_step(
+    /// The least-squares step `u` (scaled) at `z` and how it was computed, or `None` when the QP
+    /// fails. `closed_form` allows the closed-form path of the module docs (the QP is solved
+    /// otherwise); public for the agreement test and the bench.
+    pub fn least_squares_step(
         &self,
         problem: &Problem,
         z: &[f64],
         lin: &FreeLinearization,
         radius: f64,
-    ) -> Option<Vec<f64>> {
+        closed_form: bool,
+    ) -> Option<(Vec<f64>, StepPath)> {
         let data = self.step_data(problem, z, lin, radius);
+        let model = self.quadratic(problem, lin);
+        if closed_form && let Some(u) = closed_form_step(&model, &data) {
+            return Some((u, StepPath::ClosedForm));
+        }
         let n = z.len();
+        let nv = n + 1;
+        let mut p = DMatrix::zeros(nv, nv);
+        p.view_mut((0, 0), (n, n)).copy_from(&model.h);
+        let mut q: Vec<f64> = model.g.iter().copied().collect();
+        q.push(self.settings.slack_penalty);
+        let v = self.solve_qp(&data, &p, &q, &[])?;
+        Some((v[..n].to_vec(), StepPath::Qp))
+    }
+
+    /// `H` and `g` of the least-squares step at the linearization `lin`.
+    fn quadratic(&self, problem: &Problem, lin: &FreeLinearization) -> Quadratic {
         let n_p = problem.objective().precision_deg().len();
         let scaled = self.scaled_ackermann_jacobian(problem, lin);
         let residual = lin.linearization.residuals.rows(0, n_p);
         // The objective is divided by F/2 so that it is of order one whatever F is (clarabel's
         // gap tolerances are absolute as well as relative).
         let weight = 2.0 / lin.objective.max(f64::MIN_POSITIVE);
-        let nv = n + 1;
-        let mut p = DMatrix::zeros(nv, nv);
-        p.view_mut((0, 0), (n, n))
-            .copy_from(&(scaled.transpose() * &scaled * weight));
-        for i in 0..n {
-            p[(i, i)] += self.settings.regularization;
+        let mut h = scaled.transpose() * &scaled * weight;
+        for i in 0..h.nrows() {
+            h[(i, i)] += self.settings.regularization;
         }
-        let gradient = scaled.transpose() * residual * weight;
-        let mut q: Vec<f64> = gradient.iter().copied().collect();
-        q.push(self.settings.slack_penalty);
-        let v = self.solve_qp(&data, &p, &q, &[])?;
-        Some(v[..n].to_vec())
+        let g = scaled.transpose() * residual * weight;
+        Quadratic { h, g }
     }
 
     /// `J_A S`: the Ackermann rows of the Jacobian in the scaled step.
@@ -78,7 +121,7 @@ impl Sqp {
             value,
             lin,
             |z, lin, radius, merit| {
-                let u = self.least_squares_step(problem, z, lin, radius)?;
+                let (u, _) = self.least_squares_step(problem, z, lin, radius, true)?;
                 let d = DVector::from_iterator(
                     u.len(),
                     u.iter().zip(Self::ranges(problem)).map(|(u, s)| u * s),
@@ -88,8 +131,100 @@ impl Sqp {
             },
             |_, value| value,
             |evaluator, z| evaluator.linearize(z),
+            self.settings.objective == SqpObjective::LeastSquares,
         );
         refinement.lin = lin;
         refinement
     }
+}
+
+/// The closed-form solution of the least-squares QP (module docs), or `None` when its checks fail.
+///
+/// The primal active-set method for the box (Nocedal & Wright, Numerical Optimization, 2nd ed.,
+/// Algorithm 16.3) from `u = 0`, which is in the box: solve for the free components with the held
+/// ones fixed, move towards that point until a bound blocks (and hold it), and when the point is
+/// reached release a held component whose multiplier has the wrong sign, until none has.
+/// Hand-written: a few lines on a 6 x 6 system; no maintained crate offers a dense box QP.
+fn closed_form_step(model: &Quadratic, data: &StepData) -> Option<Vec<f64>> {
+    let n = model.g.len();
+    let mut u = DVector::<f64>::zeros(n);
+    let mut held: Vec<bool> = (0..n)
+        .map(|i| data.lower[i] == 0.0 || data.upper[i] == 0.0)
+        .collect();
+    // True once the free components sit at their solution (a full step was taken).
+    let mut stationary = false;
+    for _ in 0..4 * n + 4 {
+        let free: Vec<usize> = (0..n).filter(|&i| !held[i]).collect();
+        let gradient = &model.h * &u + &model.g;
+        // The step p on the free components: H_FF p_F = -gradient_F.
+        let mut p = DVector::<f64>::zeros(n);
+        if !free.is_empty() && !stationary {
+            let h_ff = DMatrix::from_fn(free.len(), free.len(), |a, b| model.h[(free[a], free[b])]);
+            let rhs = DVector::from_fn(free.len(), |a, _| -gradient[free[a]]);
+            let p_f = h_ff.cholesky()?.solve(&rhs);
+            for (a, &i) in free.iter().enumerate() {
+                p[i] = p_f[a];
+            }
+        }
+        if !p.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        if stationary || free.is_empty() {
+            // Stationary on the free components: optimal when every held one pushes against its
+            // bound (multiplier -gradient >= 0 at an upper bound, <= 0 at a lower one).
+            let wrong = (0..n)
+                .filter(|&i| held[i])
+                .map(|i| {
+                    let at_upper = u[i] >= data.upper[i];
+                    let wrongness = if at_upper { gradient[i] } else { -gradient[i] };
+                    (i, wrongness)
+                })
+                .filter(|&(_, w)| w > 0.0)
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            match wrong {
+                Some((i, _)) => {
+                    held[i] = false;
+                    stationary = false;
+                }
+                None => {
+                    let inside =
+                        (0..n).all(|i| held[i] || (data.lower[i] < u[i] && u[i] < data.upper[i]));
+                    let feasible = (0..data.rows.nrows()).all(|r| {
+                        (0..n).map(|j| data.rows[(r, j)] * u[j]).sum::<f64>() <= data.rhs[r]
+                    });
+                    return (inside && feasible).then(|| u.iter().copied().collect());
+                }
+            }
+            continue;
+        }
+        // The longest fraction of the step inside the box, and the bound that blocks it.
+        let mut alpha = 1.0;
+        let mut blocking = None;
+        for &i in &free {
+            let limit = if p[i] > 0.0 {
+                (data.upper[i] - u[i]) / p[i]
+            } else if p[i] < 0.0 {
+                (data.lower[i] - u[i]) / p[i]
+            } else {
+                f64::INFINITY
+            };
+            if limit < alpha {
+                alpha = limit;
+                blocking = Some(i);
+            }
+        }
+        u += alpha * &p;
+        match blocking {
+            Some(i) => {
+                u[i] = if p[i] > 0.0 {
+                    data.upper[i]
+                } else {
+                    data.lower[i]
+                };
+                held[i] = true;
+            }
+            None => stationary = true,
+        }
+    }
+    None
 }

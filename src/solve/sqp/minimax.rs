@@ -62,6 +62,7 @@ impl Sqp {
                 let model = angle_model(problem, z, &lin);
                 (lin, model)
             },
+            false,
         );
         refinement.steps += start.steps;
         refinement.lin = state.map(|(lin, _)| lin);

@@ -78,6 +78,8 @@ mod minimax;
 mod qp;
 mod trust_region;
 
+pub use least_squares::StepPath;
+
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
@@ -133,6 +135,14 @@ pub struct SqpSettings {
     pub tolerance: f64,
     /// Regularization `mu` of the step (default 1e-10; finite, `>= 0`).
     pub regularization: f64,
+    /// Cheap restarts (`least_squares` only): a local run whose trust region has shrunk below
+    /// this radius while its `F` is still above the best `F` found so far by more than
+    /// `abandon_margin` is abandoned for the next start (default 1e-3; in `[0, initial_radius]`;
+    /// 0 never abandons).
+    pub abandon_radius: f64,
+    /// The relative margin by which a local run must trail the best `F` to be abandoned
+    /// (default 0.01; finite, `>= 0`).
+    pub abandon_margin: f64,
 }
 
 impl Default for SqpSettings {
@@ -152,6 +162,8 @@ impl Default for SqpSettings {
             slack_penalty: 1e4,
             tolerance: 1e-10,
             regularization: 1e-10,
+            abandon_radius: 1e-3,
+            abandon_margin: 0.01,
         }
     }
 }
@@ -229,6 +241,18 @@ impl SqpSettings {
             "in [0, 1)",
         )?;
         check(
+            "abandon_radius",
+            s.abandon_radius,
+            s.abandon_radius >= 0.0 && s.abandon_radius <= s.initial_radius,
+            &format!("in [0, initial_radius = {}]", s.initial_radius),
+        )?;
+        check(
+            "abandon_margin",
+            s.abandon_margin,
+            s.abandon_margin >= 0.0,
+            "non-negative",
+        )?;
+        check(
             "regularization",
             s.regularization,
             s.regularization >= 0.0,
@@ -263,7 +287,7 @@ pub struct Refinement {
     pub merit: f64,
     /// QPs solved (steps tried, accepted or not).
     pub steps: usize,
-    /// True when the run converged (rather than ran out of budget).
+    /// True when the run converged (rather than ran out of budget or was abandoned).
     pub converged: bool,
     /// The linearization at `z`, when one was made there.
     lin: Option<FreeLinearization>,

@@ -8,7 +8,10 @@ impl Sqp {
     /// and the linearization state `state` there. `step(z, state, radius, merit)` solves the QP
     /// and returns the scaled step with its predicted reduction of the merit (`None` when clarabel
     /// fails); `merit_of(trial, F)` is the merit of a trial point; `linearize` makes the state at
-    /// an accepted point (counting its evaluations).
+    /// an accepted point (counting its evaluations). With `abandon`, the run stops early (not
+    /// converged) once its region is smaller than `abandon_radius` while its merit is still above
+    /// the evaluator's best `F` by more than `abandon_margin` (relative): it is settling into a
+    /// local optimum that cannot beat the best, and the budget is better spent on a restart.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn trust_region<S>(
         &self,
@@ -20,6 +23,7 @@ impl Sqp {
         step: impl Fn(&[f64], &S, f64, f64) -> Option<(Vec<f64>, f64)>,
         merit_of: impl Fn(&[f64], f64) -> f64,
         linearize: impl Fn(&mut Evaluator<'_>, &[f64]) -> S,
+        abandon: bool,
     ) -> (Refinement, Option<S>) {
         let problem = evaluator.problem();
         let ranges = Self::ranges(problem);
@@ -85,6 +89,14 @@ impl Sqp {
             }
             if accepted {
                 current = None;
+            }
+            if abandon
+                && radius < settings.abandon_radius
+                && evaluator
+                    .best()
+                    .is_some_and(|(best, _)| merit > best + settings.abandon_margin * best.abs())
+            {
+                break;
             }
         }
         let refinement = Refinement {

@@ -1,0 +1,71 @@
+//! One least-squares refinement step (the closed-form path and the clarabel QP path) and a whole
+//! 1e5-evaluation `sqp` run on the paper's problem, configuration (-1, -1, -1).
+
+use std::collections::BTreeMap;
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use steerbench::model::{Configuration, Objective, ObjectiveSettings, Vehicle};
+use steerbench::solve::sqp::{Sqp, SqpSettings, StepPath};
+use steerbench::solve::{Evaluator, Problem, run};
+
+/// The paper's bounds (SPEC §1).
+const LOWER: [f64; 6] = [8.0, 20.0, 5.0, 5.0, -13.0, 225.0];
+const UPPER: [f64; 6] = [20.0, 50.0, 20.0, 20.0, 13.0, 315.0];
+
+fn paper_problem() -> Problem {
+    let objective = Objective::new(
+        Vehicle::default(),
+        &ObjectiveSettings::default(),
+        Configuration::PAPER,
+    );
+    Problem::new(objective, &LOWER, &UPPER, &BTreeMap::new())
+}
+
+fn bench(c: &mut Criterion) {
+    let problem = paper_problem();
+    let solver = Sqp {
+        settings: SqpSettings::default(),
+    };
+    // A point 2 % of each range off the published near-optimum, where the step is interior.
+    let z: Vec<f64> = [8.0, 46.2289, 11.99238, 12.65971, 13.0, 296.04301]
+        .iter()
+        .zip(LOWER.iter().zip(&UPPER))
+        .map(|(x, (lo, hi))| (x - 0.02 * (hi - lo)).clamp(*lo, *hi))
+        .collect();
+    let mut evaluator = Evaluator::new(&problem, 100);
+    let lin = evaluator.linearize(&z);
+    let radius = 0.05;
+    let (_, path) = solver
+        .least_squares_step(&problem, &z, &lin, radius, true)
+        .expect("a step");
+    assert_eq!(
+        path,
+        StepPath::ClosedForm,
+        "the bench point's step is interior"
+    );
+    c.bench_function("sqp step, closed form", |b| {
+        b.iter(|| solver.least_squares_step(&problem, black_box(&z), &lin, radius, true))
+    });
+    c.bench_function("sqp step, clarabel QP", |b| {
+        b.iter(|| solver.least_squares_step(&problem, black_box(&z), &lin, radius, false))
+    });
+    let mut group = c.benchmark_group("sqp run");
+    group.sample_size(10);
+    group.bench_function("1e5 evaluations, paper (-1, -1, -1)", |b| {
+        b.iter(|| {
+            run(
+                &solver,
+                &problem,
+                100_000,
+                &mut ChaCha8Rng::seed_from_u64(1),
+            )
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
