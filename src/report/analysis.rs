@@ -466,6 +466,9 @@ pub struct Summary {
     pub ranking: Ranking,
     /// Best design per configuration.
     pub best: Vec<BestDesign>,
+    /// Solvers whose runs minimize the dense-sweep max error instead of `F` (`objective_kind =
+    /// minimax`, SPEC §7), in order of first appearance: the tables mark them.
+    pub minimax_solvers: Vec<String>,
 }
 
 /// The `F` targets of a scenario: [`F_TARGET_DECADES`] decades above its best `F` seen (the
@@ -656,8 +659,20 @@ impl Summary {
             scenarios,
             ranking,
             best,
+            minimax_solvers: minimax_solvers(results),
         }
     }
+}
+
+/// The solvers (in order of first appearance) with a run whose `objective_kind` is `minimax`.
+fn minimax_solvers(results: &Results) -> Vec<String> {
+    let mut solvers: Vec<String> = Vec::new();
+    for run in &results.runs {
+        if run.objective_kind == "minimax" && !solvers.contains(&run.solver) {
+            solvers.push(run.solver.clone());
+        }
+    }
+    solvers
 }
 
 /// `FAILED_RUN_PENALTY_DEG` as the rendering prints it.

@@ -75,6 +75,16 @@ fn median_cell(g: &super::analysis::GroupStats) -> String {
     )
 }
 
+/// A solver's label in the tables: marked `[minimax]` when it minimizes the dense-sweep max error
+/// instead of `F` (SPEC §7), so that no reader takes it for a better optimizer of `F`.
+fn shown(summary: &Summary, solver: &str) -> String {
+    if summary.minimax_solvers.iter().any(|s| s == solver) {
+        format!("{solver} [minimax]")
+    } else {
+        solver.to_string()
+    }
+}
+
 /// The methods lines shared by both renderings.
 fn preamble(summary: &Summary) -> Vec<String> {
     let targets: Vec<String> = summary
@@ -92,6 +102,19 @@ fn preamble(summary: &Summary) -> Vec<String> {
             "Combined from {} results folders sharing one problem: {}.",
             summary.sources.len(),
             summary.sources.join(", ")
+        ));
+    }
+    if !summary.minimax_solvers.is_empty() {
+        let names: Vec<String> = summary
+            .minimax_solvers
+            .iter()
+            .map(|s| format!("`{s}`"))
+            .collect();
+        lines.push(format!(
+            "Marked [minimax]: {} minimize the dense-sweep max structural error among designs that \
+             meet every constraint on the sweep (objective_kind = minimax, SPEC §7), not F; their F \
+             is reported but is not what they optimize.",
+            names.join(", ")
         ));
     }
     lines.push(format!(
@@ -143,7 +166,13 @@ fn headline_blocks(summary: &Summary) -> Vec<Block> {
                         .headline
                         .not_worse
                         .iter()
-                        .map(|&i| format!("{} {}", s.groups[i].solver, median_cell(&s.groups[i])))
+                        .map(|&i| {
+                            format!(
+                                "{} {}",
+                                shown(summary, &s.groups[i].solver),
+                                median_cell(&s.groups[i])
+                            )
+                        })
                         .collect();
                     let success = g
                         .successes
@@ -154,7 +183,7 @@ fn headline_blocks(summary: &Summary) -> Vec<Block> {
                         .join(", ");
                     vec![
                         label,
-                        format!("{} {}", g.solver, median_cell(g)),
+                        format!("{} {}", shown(summary, &g.solver), median_cell(g)),
                         success,
                         if others.is_empty() {
                             "none".into()
@@ -273,7 +302,7 @@ fn scenario_blocks(summary: &Summary, s: &ScenarioSummary) -> Vec<Block> {
             .iter()
             .map(|g| {
                 vec![
-                    g.solver.clone(),
+                    shown(summary, &g.solver),
                     g.runs.to_string(),
                     g.ok.to_string(),
                     g.flipped.to_string(),
@@ -308,7 +337,7 @@ fn scenario_blocks(summary: &Summary, s: &ScenarioSummary) -> Vec<Block> {
             .iter()
             .map(|g| {
                 vec![
-                    g.solver.clone(),
+                    shown(summary, &g.solver),
                     format!("{}/{}", g.ok, g.runs),
                     sig(g.error.median, 4),
                     if g.ok == 0 {
@@ -341,7 +370,7 @@ fn scenario_blocks(summary: &Summary, s: &ScenarioSummary) -> Vec<Block> {
             .groups
             .iter()
             .map(|g| {
-                let mut row = vec![g.solver.clone()];
+                let mut row = vec![shown(summary, &g.solver)];
                 row.extend(g.successes.iter().map(|n| format!("{n}/{}", g.runs)));
                 row
             })
@@ -365,7 +394,7 @@ fn scenario_blocks(summary: &Summary, s: &ScenarioSummary) -> Vec<Block> {
             .groups
             .iter()
             .map(|g| {
-                let mut row = vec![g.solver.clone()];
+                let mut row = vec![shown(summary, &g.solver)];
                 row.extend(
                     g.ert
                         .iter()
@@ -395,7 +424,7 @@ fn scenario_blocks(summary: &Summary, s: &ScenarioSummary) -> Vec<Block> {
             .groups
             .iter()
             .map(|g| {
-                let mut row = vec![g.solver.clone()];
+                let mut row = vec![shown(summary, &g.solver)];
                 row.extend(
                     g.at_budget
                         .iter()

@@ -1,0 +1,409 @@
+//! The minimax objective of SPEC §7 by an exchange method: the largest structural error `|eps|`
+//! (eq. 31) over the dense sweep, among designs that assemble and meet the constraints at every
+//! sweep point.
+//!
+//! # The objective and the merit
+//!
+//! At a point `z` the dense sweep ([`crate::model::sweep_error`]) gives the errors `eps_j(z)` at
+//! the `m` sweep points (both turns when `turns = "both"`), `M(z) = max_j |eps_j(z)|` (the metric
+//! the run reports), and `P_s(z)`, the penalty of eq. 13 at the sweep points and at the precision
+//! points (zero exactly when the linkage assembles and meets the objective's constraints, the
+//! transmission floor among them, at every sweep point and every precision point, where SPEC §7
+//! states the floor; a right turn that locks before its last precision point violates an
+//! assembly constraint there). `F` and `P` at the precision points come from one evaluation.
+//! Steps are accepted on the exact-penalty merit
+//!
+//! ```text
+//! Phi(z) = M(z) + rho_v sqrt(P_s(z))
+//! ```
+//!
+//! so a start that violates a constraint slightly (a least-squares optimum a hair outside the
+//! transmission floor) is restored by the steps, never rejected; once feasible, `Phi = M`.
+//!
+//! # The step (the exchange)
+//!
+//! The active set `A` at `z` is every local maximum of `|eps_j|` along each turn's sweep (ends
+//! included) with `|eps_j| >= (1 - delta) M(z)`, together with its two sweep neighbours (so that
+//! an extremum that moves by one sweep point is still modelled). With the exact gradients
+//! `E_j = d eps_j / dz` of the dense sweep and its constraint rows `c_i + C_i d <= tau_i` at every
+//! sweep point and precision point (normalized and targeted as in least squares, with the same elastic slack
+//! `sigma`; `qp.rs`), each step solves the epigraph QP
+//!
+//! ```text
+//! minimize_{u, t, sigma}  t / M(z) + 1/2 mu |u|^2 + rho_s sigma
+//! subject to              -t <= eps_j + E_j S u <= t                 (j in A)
+//!                         the bounds, trust region and constraint rows of least squares
+//! ```
+//!
+//! Its model of the merit is `Phi_m(u) = max_{j in A} |eps_j + E_j S u| + rho_v
+//! sqrt(sum_i max(0, c_i + C_i S u)^2)` over every sweep constraint row. A trial point is evaluated
+//! on the whole dense sweep and accepted on `(Phi(z) - Phi(z + S u)) / (Phi(z) - Phi_m(u))` with
+//! the trust-region rules of least squares; after an accepted step the sweep is linearized there
+//! and the active set rebuilt from its sweep, so extrema that appear enter and points that stopped
+//! being extrema leave.
+//!
+//! # The certificate
+//!
+//! At each point where a QP is solved, `gap = M(z) - max_{j in A} |eps_j + E_j S u|` (degrees):
+//! how much the linearized problem still promised there. A local run ends when the predicted
+//! reduction is below `tolerance Phi(z)` with the step inside the region (stationary; then the gap
+//! is about zero), or when the region falls below `min_radius`. The result's gap and its number of
+//! active extrema (local maxima within [`ACTIVE_EXTREMUM_TOLERANCE`] of `M`; about `n_free + 1`
+//! of alternating sign at a healthy optimum) are stated to the [`Evaluator`] with the result.
+//!
+//! # The chain rule and the costs
+//!
+//! Every start handed in is assessed on the dense sweep first, so the preferred design is never
+//! worse by this objective than the best start (a chain hands a minimax stage every earlier
+//! stage's result: `chain.rs`). Starts are assessed even when the budget is spent (a chain's
+//! earlier results must be judged), so the stage may overshoot by `1 + ceil(m / n)` evaluations
+//! per start. Then each start (up to `starts`, then random points) is refined by least squares and
+//! by the exchange. Costs, all through the [`Evaluator`]: a trial is `F` (one evaluation) and a
+//! dense sweep (`ceil(m / n)`); a linearization of the sweep `n_free (ceil(m / n) + 1)` (the
+//! sweep's rows and the precision points').
+//!
+//! The sweep is the metrics' grid, so the objective is exactly the reported `max_err_deg` (and
+//! `max_err_right_deg`); extrema are not polished between grid points, since SPEC §7 defines the
+//! objective on the `sweep_points` grid.
+
+use nalgebra::{DMatrix, DVector};
+use rand_chacha::ChaCha8Rng;
+
+use super::{Sqp, add_candidate};
+use crate::model::sweep_error::{DenseSweep, SweepLinearization, constraint_angles_deg};
+use crate::solve::{
+    ACTIVE_EXTREMUM_TOLERANCE, Certificate, Evaluator, FreeLinearization, Problem, SolverOutput,
+    StopReason,
+};
+
+/// A point of a minimax run: the free variables, `F` and the dense sweep there.
+#[derive(Debug, Clone)]
+struct Assessed {
+    z: Vec<f64>,
+    value: f64,
+    sweep: DenseSweep,
+    /// `P` at the sweep points and at the precision points.
+    penalty: f64,
+    /// `M(z) - model max` of the last QP solved here (NaN when none was).
+    gap: f64,
+}
+
+impl Assessed {
+    /// Evaluates `F` and the dense sweep at `z` (counted).
+    fn at(evaluator: &mut Evaluator<'_>, z: Vec<f64>) -> Assessed {
+        let breakdown = evaluator.breakdown(&z);
+        let sweep = evaluator.dense_sweep(&z);
+        Assessed {
+            z,
+            value: breakdown.objective,
+            penalty: sweep.penalty + breakdown.penalty,
+            sweep,
+            gap: f64::NAN,
+        }
+    }
+
+    /// True when the design meets every constraint at every sweep and precision point.
+    fn feasible(&self) -> bool {
+        self.penalty == 0.0 && self.sweep.max_abs_deg.is_finite()
+    }
+
+    /// The certificate of this point.
+    fn certificate(&self) -> Certificate {
+        Certificate {
+            gap_deg: self.gap,
+            active_extrema: active_extrema(&self.sweep, ACTIVE_EXTREMUM_TOLERANCE).len(),
+        }
+    }
+}
+
+/// The sample indices of the local maxima of `|eps|` along each turn's sweep with
+/// `|eps| >= (1 - band) M` (ends count as local maxima against their one neighbour).
+fn active_extrema(sweep: &DenseSweep, band: f64) -> Vec<usize> {
+    let s = &sweep.samples;
+    let floor = (1.0 - band) * sweep.max_abs_deg;
+    let same_turn = |a: usize, b: usize| s[a].turn == s[b].turn;
+    (0..s.len())
+        .filter(|&j| {
+            let e = s[j].error_deg.abs();
+            let below = j == 0 || !same_turn(j - 1, j) || s[j - 1].error_deg.abs() <= e;
+            let above = j + 1 == s.len() || !same_turn(j + 1, j) || s[j + 1].error_deg.abs() < e;
+            e >= floor && below && above
+        })
+        .collect()
+}
+
+/// The active set of the step: the extrema above the band with their neighbours in the same turn.
+fn active_set(sweep: &DenseSweep, band: f64) -> Vec<usize> {
+    let s = &sweep.samples;
+    let mut set: Vec<usize> = Vec::new();
+    for j in active_extrema(sweep, band) {
+        for k in [j.wrapping_sub(1), j, j + 1] {
+            if k < s.len() && s[k].turn == s[j].turn && !set.contains(&k) {
+                set.push(k);
+            }
+        }
+    }
+    set.sort_unstable();
+    set
+}
+
+/// The linearization state of a point: the sweep's error rows in the scaled step and its
+/// constraint rows as least squares reads them.
+struct State {
+    /// `E_j S`, one row per sample.
+    scaled_errors: DMatrix<f64>,
+    /// The sweep's constraints and their Jacobian (free columns), in the form `qp.rs` takes.
+    constraints: FreeLinearization,
+}
+
+impl Sqp {
+    /// The merit `Phi` of a point (see the module docs).
+    fn minimax_merit(&self, point: &Assessed) -> f64 {
+        if !point.sweep.max_abs_deg.is_finite() {
+            return f64::INFINITY;
+        }
+        point.sweep.max_abs_deg + self.settings.violation_price * point.penalty.sqrt()
+    }
+
+    /// The sweep linearized at `point` (counted).
+    fn minimax_state(&self, evaluator: &mut Evaluator<'_>, point: &Assessed) -> State {
+        let problem = evaluator.problem();
+        let SweepLinearization {
+            mut error_gradients,
+            linearization,
+        } = evaluator.linearize_sweep(&point.z, &point.sweep);
+        for (j, s) in Self::ranges(problem).iter().enumerate() {
+            error_gradients.column_mut(j).scale_mut(*s);
+        }
+        State {
+            scaled_errors: error_gradients,
+            constraints: FreeLinearization {
+                objective: point.value,
+                linearization,
+            },
+        }
+    }
+
+    /// The step at `point` within `radius`: the scaled step, the model max over the active set
+    /// and the model merit, or `None` when clarabel does not solve the QP.
+    fn exchange_step(
+        &self,
+        problem: &Problem,
+        point: &Assessed,
+        state: &State,
+        radius: f64,
+    ) -> Option<(Vec<f64>, f64, f64)> {
+        let n = point.z.len();
+        let angles = constraint_angles_deg(problem.objective(), &point.sweep);
+        let sweep_problem = problem.with_objective(problem.objective().at_angles(&angles));
+        let data = self.step_data(&sweep_problem, &point.z, &state.constraints, radius);
+        let active = active_set(&point.sweep, self.settings.exchange_band);
+        let eps: Vec<f64> = active
+            .iter()
+            .map(|&j| point.sweep.samples[j].error_deg)
+            .collect();
+        // v = (u, t, sigma).
+        let nv = n + 2;
+        let mut p = DMatrix::zeros(nv, nv);
+        for i in 0..n {
+            p[(i, i)] = self.settings.regularization;
+        }
+        let mut q = vec![0.0; nv];
+        q[n] = 1.0 / point.sweep.max_abs_deg.max(f64::MIN_POSITIVE);
+        q[n + 1] = self.settings.slack_penalty;
+        let mut extra = Vec::with_capacity(2 * active.len());
+        for (k, &j) in active.iter().enumerate() {
+            // eps_j + E_j S u <= t and -(eps_j + E_j S u) <= t.
+            let mut plus = vec![0.0; nv];
+            let mut minus = vec![0.0; nv];
+            for i in 0..n {
+                plus[i] = state.scaled_errors[(j, i)];
+                minus[i] = -state.scaled_errors[(j, i)];
+            }
+            plus[n] = -1.0;
+            minus[n] = -1.0;
+            extra.push((plus, -eps[k]));
+            extra.push((minus, eps[k]));
+        }
+        let v = self.solve_qp(&data, &p, &q, &extra)?;
+        let u = v[..n].to_vec();
+        let model_max = active
+            .iter()
+            .map(|&j| {
+                let row = state.scaled_errors.row(j);
+                let slope: f64 = (0..n).map(|i| row[i] * u[i]).sum();
+                (point.sweep.samples[j].error_deg + slope).abs()
+            })
+            .fold(0.0_f64, f64::max);
+        // The constraints' model violation in the units of P (unnormalized), over every row.
+        let ranges = Self::ranges(problem);
+        let d = DVector::from_iterator(n, u.iter().zip(&ranges).map(|(u, s)| u * s));
+        let l = &state.constraints.linearization;
+        let model_constraints = &l.constraints + &l.constraint_jacobian * d;
+        let violation: f64 = model_constraints
+            .iter()
+            .map(|c| c.max(0.0).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        Some((
+            u,
+            model_max,
+            model_max + self.settings.violation_price * violation,
+        ))
+    }
+
+    /// One exchange run from `start`; returns the best feasible point it met (if any) and where
+    /// it ended.
+    fn exchange_run(
+        &self,
+        evaluator: &mut Evaluator<'_>,
+        start: Assessed,
+    ) -> (Option<Assessed>, Assessed) {
+        let problem = evaluator.problem();
+        let ranges = Self::ranges(problem);
+        let settings = &self.settings;
+        let mut point = start;
+        let mut merit = self.minimax_merit(&point);
+        let mut best = point.feasible().then(|| point.clone());
+        if !merit.is_finite() {
+            return (best, point);
+        }
+        let mut radius = settings.initial_radius;
+        'outer: while !evaluator.exhausted() {
+            let state = self.minimax_state(evaluator, &point);
+            while !evaluator.exhausted() {
+                let Some((u, model_max, model_merit)) =
+                    self.exchange_step(problem, &point, &state, radius)
+                else {
+                    radius *= settings.shrink;
+                    if radius < settings.min_radius {
+                        break 'outer;
+                    }
+                    continue;
+                };
+                point.gap = point.sweep.max_abs_deg - model_max;
+                if let Some(b) = best.as_mut().filter(|b| b.z == point.z) {
+                    b.gap = point.gap;
+                }
+                let predicted = merit - model_merit;
+                let step_norm = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                let on_boundary = step_norm >= 0.99 * radius;
+                if predicted <= settings.tolerance * merit.max(f64::MIN_POSITIVE) {
+                    if !on_boundary {
+                        break 'outer;
+                    }
+                    radius *= settings.shrink;
+                } else {
+                    let trial_z = problem.clamp(
+                        &point
+                            .z
+                            .iter()
+                            .zip(u.iter().zip(&ranges))
+                            .map(|(z, (u, s))| z + u * s)
+                            .collect::<Vec<_>>(),
+                    );
+                    let trial = Assessed::at(evaluator, trial_z);
+                    let trial_merit = self.minimax_merit(&trial);
+                    let ratio = (merit - trial_merit) / predicted;
+                    if ratio >= settings.accept_ratio && trial_merit < merit {
+                        if ratio > settings.good_ratio && on_boundary {
+                            radius = (radius * settings.grow).min(settings.max_radius);
+                        } else if ratio < settings.poor_ratio {
+                            radius *= settings.shrink;
+                        }
+                        if trial.feasible()
+                            && best
+                                .as_ref()
+                                .is_none_or(|b| trial.sweep.max_abs_deg < b.sweep.max_abs_deg)
+                        {
+                            best = Some(trial.clone());
+                        }
+                        point = trial;
+                        merit = trial_merit;
+                        if radius < settings.min_radius {
+                            break 'outer;
+                        }
+                        continue 'outer;
+                    }
+                    radius *= settings.shrink;
+                }
+                if radius < settings.min_radius {
+                    break 'outer;
+                }
+            }
+        }
+        (best, point)
+    }
+
+    /// The minimax solver: assess every start, then least squares and the exchange from each start
+    /// (up to `starts`, then random points) until the budget is spent; prefer the best feasible
+    /// point met, with its certificate.
+    pub(super) fn solve_minimax(
+        &self,
+        evaluator: &mut Evaluator<'_>,
+        rng: &mut ChaCha8Rng,
+        starts: &[Vec<f64>],
+    ) -> SolverOutput {
+        let problem = evaluator.problem();
+        let ranges = Self::ranges(problem);
+        let mut best: Option<Assessed> = None;
+        let mut assessed: Vec<Vec<f64>> = Vec::new();
+        for start in starts {
+            let z = problem.clamp(start);
+            if assessed.contains(&z) {
+                continue;
+            }
+            assessed.push(z.clone());
+            let point = Assessed::at(evaluator, z);
+            if point.feasible() {
+                prefer(evaluator, &mut best, point);
+            }
+        }
+        let mut given = assessed.iter().take(self.settings.starts);
+        let mut candidates: Vec<(f64, Vec<f64>)> = Vec::new();
+        while !evaluator.exhausted() {
+            let start = match given.next() {
+                Some(z) => z.clone(),
+                None => problem.random_point(rng),
+            };
+            let local = self.least_squares_run(evaluator, start);
+            if evaluator.exhausted() {
+                break;
+            }
+            let from = Assessed::at(evaluator, local.z);
+            let (found, end) = self.exchange_run(evaluator, from);
+            if let Some(point) = found {
+                add_candidate(&mut candidates, &ranges, point.sweep.max_abs_deg, &point.z);
+                let gap = if end.z == point.z { end.gap } else { point.gap };
+                prefer(evaluator, &mut best, Assessed { gap, ..point });
+            }
+        }
+        let mut candidates: Vec<Vec<f64>> = candidates.into_iter().map(|(_, z)| z).collect();
+        if let Some(b) = &best {
+            candidates.retain(|z| *z != b.z);
+            candidates.insert(0, b.z.clone());
+        }
+        if candidates.is_empty()
+            && let Some((_, z)) = evaluator.result()
+        {
+            candidates.push(z.to_vec());
+        }
+        SolverOutput {
+            stop: StopReason::Budget,
+            candidates,
+        }
+    }
+}
+
+/// States `point` as the run's result if it is the first feasible one or beats `best` on the
+/// dense-sweep maximum.
+fn prefer(evaluator: &mut Evaluator<'_>, best: &mut Option<Assessed>, point: Assessed) {
+    if best
+        .as_ref()
+        .is_none_or(|b| point.sweep.max_abs_deg < b.sweep.max_abs_deg)
+    {
+        evaluator.prefer(point.value, &point.z);
+        evaluator.certify(point.certificate());
+        *best = Some(point);
+    }
+}
