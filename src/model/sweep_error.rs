@@ -30,7 +30,10 @@
 //! is `phi = delta_i - beta + 180` (eq. 4), `beta` enters the linkage only through `phi` and
 //! through `delta_o = theta - beta` (eq. 10), so `d theta / d phi = d delta_o / d delta_i` and
 //! `d delta_o / d beta = -d theta / d phi - 1`. A right-turn point at which the metrics' search
-//! found no bracket keeps its left-wheel angle fixed (its error is then constant in `x`).
+//! found no bracket (straight ahead the right wheel already stands past its target) keeps its
+//! left-wheel angle fixed; the metrics compare that pose with Ackermann at the right wheel's own
+//! angle, `eps = delta_oA(-delta_o) + delta_i`, so `d eps / dx = -delta_oA'(-delta_o) d delta_o /
+//! dx` (eq. 30 differentiated).
 //!
 //! # The constraints
 //!
@@ -226,7 +229,14 @@ pub fn linearize_sweep(
                 let douter_dinner = safe(-douter[BETA] - 1.0);
                 douter.iter().map(|v| -v / douter_dinner).collect()
             }
-            (Turn::Right, false) => vec![0.0; N_VARS],
+            (Turn::Right, false) => {
+                // The metrics compare this pose with Ackermann at the right wheel's own angle
+                // `iota = -delta_o`: `eps = delta_oA(iota) + delta_i`, with `delta_oA'(t) = 1 /
+                // (sin^2 t + ((w/l) sin t + cos t)^2)` (eq. 30 differentiated).
+                let (sn, cs) = (-outer).sin_cos();
+                let slope = 1.0 / (sn * sn + (ratio * sn + cs) * (ratio * sn + cs));
+                douter.iter().map(|v| -slope * v).collect()
+            }
         };
         for (j, v) in row.into_iter().enumerate() {
             error_gradients[(k, j)] = v;
