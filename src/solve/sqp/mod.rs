@@ -67,6 +67,38 @@
 //! the linearization. The solver checks [`Evaluator::exhausted`] before every linearization and
 //! every trial point, so it overshoots its budget by less than one step (`n_free + 1`).
 //!
+//! # Clarabel settings
+//!
+//! The QPs are tiny and dense (at most 8 variables, tens of rows), so clarabel's per-QP cost is set-up
+//! and its KKT solves. One setting differs from clarabel 0.11's defaults, chosen by instruction
+//! counts (`valgrind --tool=callgrind`, one `sqp` run at a budget of 2e4 under the 35-degree
+//! transmission floor of `experiments/transmission.toml`, configurations (-1, -1, -1) and
+//! (1, -1, -1)):
+//!
+//! - `iterative_refinement_enable = false`: 6.17e9 -> 4.09e9 instructions on (-1, -1, -1) and
+//!   16.1e9 -> 10.7e9 on (1, -1, -1) (-33 %); on the paper problem (-1, -1, -1), where most steps
+//!   are closed-form, 0.88e9 -> 0.65e9 for the whole run (both changes here). The KKT systems are so small that the static
+//!   regularization (1e-8) barely perturbs the search direction, and clarabel's termination tests
+//!   the true residuals, so every accepted solution still meets the default tolerances
+//!   (`tol_gap_abs/rel = 1e-8`, `tol_feas = 1e-8`); on 10 replicates of (-1, -1, -1) and
+//!   (1, -1, -1) at 1e5 the success counts (within 0.1 % of the best F) of both the paper and the
+//!   transmission problems are unchanged (10/10 each); the best F agree to 10 digits, except on
+//!   transmission (1, -1, -1), 0.01604395822 -> 0.01604395183 (a better optimum found).
+//!
+//! The QP's matrices are written straight into clarabel's CSC arrays (column by column from a
+//! dense `A`) instead of triplets that clarabel sorts: 6.39e9 -> 6.17e9 instructions on
+//! (-1, -1, -1) with identical results (the figures above are on top of this).
+//!
+//! Measured and left at the default: `presolve_enable = false` (no change: no row has an infinite
+//! right-hand side to remove), `max_iter = 50` (no change: no QP needs that many iterations),
+//! `equilibrate_enable = false` (+10 %), `equilibrate_max_iter = 3` (+34 %: more interior-point
+//! iterations), `iterative_refinement_max_iter` 1 or 2 instead of off (-13 %, -3 %), and looser gap
+//! tolerances (1e-7: +2 % with refinement off, and a change of what the QP computes). One solver
+//! reused across the QPs of a local run (clarabel's `update_*`) was not tried: it needs one fixed
+//! sparsity pattern (every constraint row kept, also the redundant ones dropped today, and a dense
+//! `P`), and set-up (`DefaultSolver::new`, including the AMD ordering and the symbolic
+//! factorization) is at most 16 % of the QPs' instructions.
+//!
 //! # Files
 //!
 //! `qp.rs` assembles and solves the QP of one step (bounds, trust region, constraint rows and any

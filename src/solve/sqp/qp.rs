@@ -89,74 +89,63 @@ impl Sqp {
         let nv = q.len();
         let n = data.lower.len();
         let sigma = nv - 1;
-        let mut pi = Vec::new();
-        let mut pj = Vec::new();
-        let mut pv = Vec::new();
-        for j in 0..nv {
-            for i in 0..=j {
-                let v = p_upper[(i, j)];
-                if v != 0.0 {
-                    pi.push(i);
-                    pj.push(j);
-                    pv.push(v);
-                }
-            }
-        }
-        let mut ai = Vec::new();
-        let mut aj = Vec::new();
-        let mut av = Vec::new();
-        let mut b = Vec::new();
-        let mut row = 0;
-        let mut push = |entries: &[(usize, f64)], rhs: f64, b: &mut Vec<f64>| {
-            for &(j, v) in entries {
-                if v != 0.0 {
-                    ai.push(row);
-                    aj.push(j);
-                    av.push(v);
-                }
-            }
-            b.push(rhs);
-            row += 1;
-        };
+        // The rows of `A v <= b` in order: the bounds (`u_i <= upper_i`, `-u_i <= -lower_i`),
+        // the extra rows, the constraint rows that can bind, and `-sigma <= 0`. `A` is written
+        // densely (at most a few hundred entries) and read column by column into the CSC
+        // arrays, already in CSC order: no triplet sort.
+        let kept: Vec<usize> = (0..data.rows.nrows())
+            .filter(|&i| {
+                // A row that no step inside the box can violate is redundant: leaving it out
+                // changes nothing but the size of the QP (most rows, once the region is small).
+                let worst: f64 = (0..n)
+                    .map(|j| {
+                        let a = data.rows[(i, j)];
+                        (a * data.lower[j]).max(a * data.upper[j])
+                    })
+                    .sum();
+                worst > data.rhs[i]
+            })
+            .collect();
+        let m = 2 * n + extra.len() + kept.len() + 1;
+        let mut dense = DMatrix::zeros(m, nv);
+        let mut b = Vec::with_capacity(m);
         for i in 0..n {
-            push(&[(i, 1.0)], data.upper[i], &mut b);
-            push(&[(i, -1.0)], -data.lower[i], &mut b);
+            dense[(2 * i, i)] = 1.0;
+            dense[(2 * i + 1, i)] = -1.0;
+            b.push(data.upper[i]);
+            b.push(-data.lower[i]);
         }
-        for (coefficients, rhs) in extra {
-            let entries: Vec<(usize, f64)> = coefficients.iter().copied().enumerate().collect();
-            push(&entries, *rhs, &mut b);
-        }
-        for i in 0..data.rows.nrows() {
-            // A row that no step inside the box can violate is redundant: leaving it out changes
-            // nothing but the size of the QP (most rows, once the trust region is small).
-            let worst: f64 = (0..n)
-                .map(|j| {
-                    let a = data.rows[(i, j)];
-                    (a * data.lower[j]).max(a * data.upper[j])
-                })
-                .sum();
-            if worst <= data.rhs[i] {
-                continue;
+        for (k, (coefficients, rhs)) in extra.iter().enumerate() {
+            for (j, &v) in coefficients.iter().enumerate() {
+                dense[(2 * n + k, j)] = v;
             }
-            let mut entries: Vec<(usize, f64)> = (0..n).map(|j| (j, data.rows[(i, j)])).collect();
-            entries.push((sigma, -1.0));
-            push(&entries, data.rhs[i], &mut b);
+            b.push(*rhs);
         }
-        push(&[(sigma, -1.0)], 0.0, &mut b);
-        let m = b.len();
+        for (k, &i) in kept.iter().enumerate() {
+            let row = 2 * n + extra.len() + k;
+            for j in 0..n {
+                dense[(row, j)] = data.rows[(i, j)];
+            }
+            dense[(row, sigma)] = -1.0;
+            b.push(data.rhs[i]);
+        }
+        dense[(m - 1, sigma)] = -1.0;
+        b.push(0.0);
+        let p = upper_triangle_csc(p_upper);
+        let a = dense_csc(&dense);
         if !b
             .iter()
             .chain(q)
-            .chain(&pv)
-            .chain(&av)
+            .chain(&p.nzval)
+            .chain(&a.nzval)
             .all(|v| v.is_finite())
         {
             return None;
         }
-        let p = CscMatrix::new_from_triplets(nv, nv, pi, pj, pv);
-        let a = CscMatrix::new_from_triplets(m, nv, ai, aj, av);
+        // Measured settings (callgrind; the sqp module docs, "Clarabel settings").
         let settings = DefaultSettings {
             verbose: false,
+            iterative_refinement_enable: false,
             ..DefaultSettings::default()
         };
         let cones = [NonnegativeConeT(m)];
@@ -170,4 +159,33 @@ impl Sqp {
             _ => None,
         }
     }
+}
+
+/// The nonzeros of a dense matrix in CSC form (column by column, rows ascending).
+fn dense_csc(dense: &DMatrix<f64>) -> CscMatrix<f64> {
+    csc_of(dense, |_, _| true)
+}
+
+/// The nonzeros of the upper triangle of a square matrix in CSC form.
+fn upper_triangle_csc(square: &DMatrix<f64>) -> CscMatrix<f64> {
+    csc_of(square, |i, j| i <= j)
+}
+
+fn csc_of(dense: &DMatrix<f64>, keep: impl Fn(usize, usize) -> bool) -> CscMatrix<f64> {
+    let (m, n) = dense.shape();
+    let mut colptr = Vec::with_capacity(n + 1);
+    let mut rowval = Vec::new();
+    let mut nzval = Vec::new();
+    colptr.push(0);
+    for j in 0..n {
+        for i in 0..m {
+            let v = dense[(i, j)];
+            if v != 0.0 && keep(i, j) {
+                rowval.push(i);
+                nzval.push(v);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(m, n, colptr, rowval, nzval)
 }
