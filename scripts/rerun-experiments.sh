@@ -3,7 +3,9 @@
 # that exists: refuses a dirty work tree, builds HEAD in a fresh clone (its provenance records
 # `git describe` of that clone: a commit hash without `-dirty`), runs each manifest there under
 # /usr/bin/time -v, regenerates its report, and only then replaces results/<name>/ here.
-# Wall time, CPU time and peak memory of each run go to results/speed.csv (one row per
+# A run or report that fails leaves its folder as results/<name>.partial/ (resumable with
+# `steerbench run M --out results/<name>.partial --resume`); results/<name>/ is replaced only
+# after both succeeded. Wall time, CPU time and peak memory of each run go to results/speed.csv (one row per
 # experiment, replaced on rerun); parallel efficiency is the runs' summed wall time over
 # threads x elapsed time.
 #
@@ -41,8 +43,8 @@ header="experiment,runs,threads,elapsed_s,user_s,system_s,peak_rss_mb,parallel_e
 
 for manifest in "${manifests[@]}"; do
   name=$(sed -n 's/^name *= *"\(.*\)".*/\1/p' "$manifest" | head -n 1)
-  out="$work/out/$name"
-  mkdir -p "$work/out"
+  out="$PWD/results/$name.partial"
+  rm -rf "$out"
   echo "== $manifest -> results/$name (commit $commit, $threads threads)"
   /usr/bin/time -v -o "$work/$name.time" \
     "$bin" run "$work/src/$manifest" --out "$out" --threads "$threads"
@@ -62,7 +64,7 @@ print(f"{total / (threads * elapsed):.3f}")
 EOF
 )
   rm -rf "results/$name"
-  cp -r "$out" "results/$name"
+  mv "$out" "results/$name"
   grep -v "^$name," "$speed" > "$work/speed.csv" || true
   echo "$name,$runs,$threads,$elapsed,$user,$system,$rss_mb,$efficiency,$commit" >> "$work/speed.csv"
   { echo "$header"; tail -n +2 "$work/speed.csv" | grep -v "^experiment," | sort; } > "$speed"

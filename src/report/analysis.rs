@@ -499,14 +499,19 @@ fn f_targets(groups: &[Group]) -> Vec<(String, i32)> {
 /// The headline of a scenario.
 fn headline(groups: &[GroupStats], pairs: &[Pairwise], resolution: Resolution) -> Headline {
     let mut candidates: Vec<usize> = (0..groups.len()).filter(|&i| groups[i].ok > 0).collect();
+    // Sorting needs a total order, which "within the resolution of each other" is not (it is not
+    // transitive): median scores tie when they fall in one resolution-wide bucket.
+    let bucket = |x: f64| {
+        if resolution.absolute > 0.0 && x.is_finite() {
+            (x / resolution.absolute).floor()
+        } else {
+            x
+        }
+    };
     candidates.sort_by(|&i, &j| {
         let (si, sj) = (groups[i].median_score, groups[j].median_score);
-        let by_score = if resolution.ties(si, sj) {
-            std::cmp::Ordering::Equal
-        } else {
-            si.total_cmp(&sj)
-        };
-        by_score
+        bucket(si)
+            .total_cmp(&bucket(sj))
             .then(groups[j].ok.cmp(&groups[i].ok))
             .then(i.cmp(&j))
     });

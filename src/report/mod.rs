@@ -525,22 +525,36 @@ pub fn score(run: &RunRecord) -> f64 {
 }
 
 /// Order of runs from best to worst: by [`score`], then objective, each compared at the report's
-/// resolution (values within it are equal here), then solver, replicate and plan position, so
-/// that the best run is unique whatever the ties.
+/// resolution, then solver, replicate and plan position, so that the best run is unique whatever
+/// the ties. Sorting needs a total order, which "within the resolution of each other" is not (it
+/// is not transitive), so values are compared by their resolution-wide bucket: `floor(score /
+/// error_resolution_deg)`, and `floor(ln F / objective_resolution)` for `F > 0` (a relative
+/// resolution is an absolute one in `ln F`). Two values in one bucket tie; a zero resolution
+/// compares the values themselves.
 pub fn run_order(a: &RunRecord, b: &RunRecord, settings: &ReportSettings) -> std::cmp::Ordering {
-    let at = |x: f64, y: f64, resolution: stats::Resolution| {
-        if resolution.ties(x, y) {
-            std::cmp::Ordering::Equal
+    fn bucket(x: f64, step: f64) -> f64 {
+        if step > 0.0 && x.is_finite() {
+            (x / step).floor()
         } else {
-            x.total_cmp(&y)
+            x
+        }
+    }
+    let objective_bucket = |f: f64| {
+        if f > 0.0 && f.is_finite() {
+            bucket(f.ln(), settings.objective_resolution)
+        } else {
+            // F = 0 before every positive F; an infinite or NaN F after them.
+            if f == 0.0 {
+                f64::NEG_INFINITY
+            } else {
+                f64::INFINITY
+            }
         }
     };
-    let objective = stats::Resolution {
-        absolute: 0.0,
-        relative: settings.objective_resolution,
-    };
-    at(score(a), score(b), analysis::error_resolution(settings))
-        .then(at(a.objective, b.objective, objective))
+    let error = settings.error_resolution_deg;
+    bucket(score(a), error)
+        .total_cmp(&bucket(score(b), error))
+        .then(objective_bucket(a.objective).total_cmp(&objective_bucket(b.objective)))
         .then(a.solver.cmp(&b.solver))
         .then(a.replicate.cmp(&b.replicate))
         .then(a.run.cmp(&b.run))
