@@ -212,13 +212,16 @@ const MARKERS: [Marker; 7] = [
     Marker::Box,
 ];
 
-/// The look of the `i`-th line of a figure (solvers by manifest order).
+/// The look of the `i`-th line of a figure (solvers by manifest order): the first seven differ in
+/// colour, dash and marker; from the eighth on the colours repeat with the dashes and markers
+/// shifted (by 3 and 5 per round), so that two lines of one colour still differ in both.
 pub fn look(i: usize) -> Look {
     let n = PALETTE.len();
+    let round = i / n;
     Look {
         colour: PALETTE[i % n],
-        dash: DASHES[i % n],
-        marker: MARKERS[i % n],
+        dash: DASHES[(i + 3 * round) % n],
+        marker: MARKERS[(i + 5 * round) % n],
     }
 }
 
@@ -571,6 +574,18 @@ mod tests {
             for j in 0..i {
                 let (a, b) = (look(i), look(j));
                 assert!(a.colour != b.colour && a.dash != b.dash && a.marker != b.marker);
+            }
+        }
+        // Up to 14 lines (an experiment of ten solvers): no two alike, and two of one colour
+        // differ in dash and marker.
+        for i in 0..14 {
+            for j in 0..i {
+                let (a, b) = (look(i), look(j));
+                let alike = [a.colour == b.colour, a.dash == b.dash, a.marker == b.marker];
+                assert!(alike.iter().any(|x| !x), "lines {i} and {j} look alike");
+                if alike[0] {
+                    assert!(!alike[1] && !alike[2], "lines {i} and {j}");
+                }
             }
         }
     }
