@@ -317,9 +317,6 @@ pub struct Sqp {
 /// Two local optima closer than this (infinity norm, as a fraction of each range) are one.
 const DISTINCT: f64 = 1e-4;
 
-/// Candidates handed back at most.
-const MAX_CANDIDATES: usize = 8;
-
 /// Where one local run ([`Sqp::refine`]) ended.
 #[derive(Debug, Clone)]
 pub struct Refinement {
@@ -378,7 +375,7 @@ fn add_candidate(candidates: &mut Vec<(f64, Vec<f64>)>, ranges: &[f64], merit: f
     }
     let at = candidates.partition_point(|(m, _)| *m <= merit);
     candidates.insert(at, (merit, z.to_vec()));
-    candidates.truncate(MAX_CANDIDATES);
+    candidates.truncate(super::CANDIDATES);
 }
 
 impl Solver for Sqp {
