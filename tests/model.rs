@@ -367,6 +367,7 @@ fn flipped_and_unassembled_designs_are_told_apart() {
                     ok += 1;
                     assert!(m.assembles && m.straight_outer_deg.abs() <= 90.0);
                 }
+                Status::BelowFloor => panic!("no floor, so no design is below it"),
             }
         }
     }
@@ -588,6 +589,83 @@ fn the_floor_penalizes_all_four_joints_in_both_turns() {
     // The residual vector carries the same terms.
     let r = floored.residuals(&x);
     assert!((r.norm_squared() - floored.value(&x)).abs() <= 1e-12 * floored.value(&x));
+}
+
+#[test]
+fn a_design_below_the_floor_on_the_dense_sweep_is_no_success() {
+    // The status compares the least transmission angle of the four joints on the dense sweep of
+    // every direction the objective includes with the floor, within FLOOR_TOLERANCE_DEG: the
+    // angles are taken from the sweep itself (independently checked above), the floor is put
+    // just inside and just outside the tolerance.
+    let vehicle = Vehicle::default();
+    let x = TRANSMISSION_DESIGN;
+    for turns in [Turns::Left, Turns::Both] {
+        let free = ObjectiveSettings {
+            turns,
+            ..ObjectiveSettings::default()
+        };
+        let plain = metrics::evaluate(
+            &Objective::new(vehicle, &free, Configuration::PAPER),
+            &x,
+            401,
+        );
+        assert_eq!(plain.status, Status::Ok);
+        let least = match turns {
+            Turns::Left => plain.min_transmission_deg,
+            Turns::Both => plain
+                .min_transmission_deg
+                .min(plain.min_transmission_right_deg),
+        };
+        let status_at = |floor: f64| {
+            let settings = ObjectiveSettings {
+                min_transmission_deg: Some(floor),
+                ..free
+            };
+            metrics::evaluate(
+                &Objective::new(vehicle, &settings, Configuration::PAPER),
+                &x,
+                401,
+            )
+            .status
+        };
+        let tolerance = metrics::FLOOR_TOLERANCE_DEG;
+        assert_eq!(status_at(least - 1.0), Status::Ok, "{turns:?}");
+        assert_eq!(status_at(least + 0.9 * tolerance), Status::Ok, "{turns:?}");
+        assert_eq!(
+            status_at(least + 1.1 * tolerance),
+            Status::BelowFloor,
+            "{turns:?}"
+        );
+    }
+    // Left turns only: a floor the right turn alone breaks leaves the design ok.
+    let both = metrics::evaluate(
+        &Objective::new(
+            vehicle,
+            &ObjectiveSettings {
+                turns: Turns::Both,
+                ..ObjectiveSettings::default()
+            },
+            Configuration::PAPER,
+        ),
+        &PUBLIC_DESIGN,
+        401,
+    );
+    assert!(
+        both.min_transmission_right_deg + 1.0 < both.min_transmission_deg,
+        "the design's right turn has the lower transmission angle: {both:?}"
+    );
+    {
+        let settings = ObjectiveSettings {
+            min_transmission_deg: Some(both.min_transmission_right_deg + 0.5),
+            ..ObjectiveSettings::default()
+        };
+        let left_only = metrics::evaluate(
+            &Objective::new(vehicle, &settings, Configuration::PAPER),
+            &PUBLIC_DESIGN,
+            401,
+        );
+        assert_eq!(left_only.status, Status::Ok);
+    }
 }
 
 #[test]

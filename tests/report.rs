@@ -277,7 +277,7 @@ fn the_headline_gives_the_known_answer_of_a_hand_made_folder() {
     assert_eq!(
         row(b, "alpha", "7"),
         [
-            "alpha", "7", "0", "7", "0", "2.500e-6", "0", "2.500e-6", "2.500e-6"
+            "alpha", "7", "0", "7", "0", "0", "2.500e-6", "0", "2.500e-6"
         ]
     );
     assert_eq!(

@@ -57,7 +57,7 @@ pub struct RunRecord {
     pub e: f64,
     /// Design variable `beta` (degrees).
     pub beta: f64,
-    /// `ok`, `flipped` or `unassembled`.
+    /// `ok`, `below_floor`, `flipped` or `unassembled`.
     pub status: Status,
     /// Position of the run in the plan.
     pub run: usize,

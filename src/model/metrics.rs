@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::design::Design;
 use super::kinematics::{Linkage, Pose, wrap_deg};
-use super::objective::Objective;
+use super::objective::{Objective, Turns};
 
 /// How far (degrees of the left wheel) the right-turn search drives the linkage before it gives up:
 /// a steering wheel that turns the outer wheel past 90 degrees is not steering.
@@ -27,12 +27,25 @@ const RIGHT_TURN_STEP_DEG: f64 = 0.25;
 /// Bisection steps that refine a right-turn crossing or lock (to about 1e-16 degrees).
 const BISECTION_STEPS: usize = 52;
 
+/// How far (degrees) the least transmission angle on the dense sweep may fall below the manifest's
+/// floor before a design is [`Status::BelowFloor`]. The objective holds the floor at the precision
+/// points only (SPEC §7), so a least-squares optimum may dip between them: 0.024 degrees at most
+/// in the committed `transmission` results of round 2. The minimax refinement holds it at every
+/// sweep point.
+pub const FLOOR_TOLERANCE_DEG: f64 = 0.1;
+
 /// The status of a design (SPEC §3, §6), in order of precedence.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
-    /// Assembles over the whole left-turn sweep and the right wheel points forward.
+    /// Assembles over the whole left-turn sweep, the right wheel points forward, and (with a
+    /// transmission floor) every transmission angle holds the floor on the dense sweep.
     Ok,
+    /// Assembles and points forward, but some transmission angle on the dense sweep of a turning
+    /// direction the objective includes (right turns: the reachable part) falls more than
+    /// [`FLOOR_TOLERANCE_DEG`] below the manifest's `min_transmission_deg`: the design breaks a
+    /// requirement the manifest states, so it is no success (issue 8).
+    BelowFloor,
     /// Assembles, but the right wheel stands more than 90 degrees off in the straight-ahead pose: the
     /// sine form of eq. 2 cannot tell `delta_o` from `delta_o + 180`.
     Flipped,
@@ -45,6 +58,7 @@ impl Status {
     pub fn as_str(self) -> &'static str {
         match self {
             Status::Ok => "ok",
+            Status::BelowFloor => "below_floor",
             Status::Flipped => "flipped",
             Status::Unassembled => "unassembled",
         }
@@ -135,7 +149,7 @@ pub struct Metrics {
     pub min_transmission_deg: f64,
     /// Every triangle closes at every left-turn sweep point.
     pub assembles: bool,
-    /// `ok`, `flipped` or `unassembled`.
+    /// `ok`, `below_floor`, `flipped` or `unassembled`.
     pub status: Status,
     /// `sum f_k^2` at the precision points.
     pub ackermann: f64,
@@ -232,10 +246,13 @@ pub fn evaluate(objective: &Objective, x: &Design, points: usize) -> Metrics {
     let right = ErrorSummary::of(&sweep.right);
     let assembles = sweep.left.iter().all(|p| p.closes);
     let straight_outer_deg = sweep.left[0].right_deg;
+    let min_transmission_right_deg = min_transmission(sweep.right_reachable());
     let status = if !assembles {
         Status::Unassembled
     } else if straight_outer_deg.abs() > 90.0 {
         Status::Flipped
+    } else if below_floor(objective, left.min_transmission, min_transmission_right_deg) {
+        Status::BelowFloor
     } else {
         Status::Ok
     };
@@ -257,11 +274,25 @@ pub fn evaluate(objective: &Objective, x: &Design, points: usize) -> Metrics {
         right_reach_deg,
         right_locks: sweep.right_locks,
         min_transmission_deg: left.min_transmission,
-        min_transmission_right_deg: min_transmission(sweep.right_reachable()),
+        min_transmission_right_deg,
         straight_outer_deg,
         assembles,
         status,
     }
+}
+
+/// Whether the least transmission angle over the sweeps the objective includes (SPEC §7: the left
+/// sweep, and the reachable right sweep with `turns = "both"`) falls more than
+/// [`FLOOR_TOLERANCE_DEG`] below the manifest's floor; never without a floor.
+fn below_floor(objective: &Objective, left_min_deg: f64, right_min_deg: f64) -> bool {
+    let Some(floor) = objective.min_transmission_deg() else {
+        return false;
+    };
+    let least = match objective.settings().turns {
+        Turns::Left => left_min_deg,
+        Turns::Both => left_min_deg.min(right_min_deg),
+    };
+    least < floor - FLOOR_TOLERANCE_DEG
 }
 
 /// The smallest transmission angle of the four joints over some sweep points (90 for none).

@@ -70,6 +70,8 @@ pub struct GroupStats {
     pub flipped: usize,
     /// Runs with status `unassembled`.
     pub unassembled: usize,
+    /// Runs with status `below_floor`.
+    pub below_floor: usize,
     /// Best objective `F` over all runs (what the solver minimizes, whatever the status).
     pub objective: stats::Summary,
     /// `max_err_deg` over the ok runs.
@@ -361,6 +363,7 @@ impl GroupStats {
             ok: count(Status::Ok),
             flipped: count(Status::Flipped),
             unassembled: count(Status::Unassembled),
+            below_floor: count(Status::BelowFloor),
             objective: stats::Summary::of(&objectives),
             error: stats::Summary::of(&errors),
             error_ci: stats::bootstrap_median_ci(&errors),

@@ -144,8 +144,8 @@ pub fn compare(
         .join(" and ");
     let tested = family.iter().filter(|p| p.test.is_some()).count();
     let mut out = format!(
-        "{a} vs {b} in {where_}: max structural error (degrees) of ok runs; flipped and \
-         unassembled runs score {FAILED_RUN_PENALTY_DEG} (all failures tie); scores within {} deg \
+        "{a} vs {b} in {where_}: max structural error (degrees) of ok runs; flipped, \
+         unassembled and below-floor runs score {FAILED_RUN_PENALTY_DEG} (all failures tie); scores within {} deg \
          tie.\nPaired runs (matching replicate seeds): Wilcoxon signed-rank, direction from the \
          Hodges–Lehmann estimate of {a} - {b}; unpaired: Mann–Whitney U, direction from A12 = \
          P({a} < {b}) + 0.5 P(tie). Holm across the {tested} configuration(s) where both have an \

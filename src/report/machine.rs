@@ -34,6 +34,9 @@ struct StatsRow {
     successes_0_9_deg: usize,
     successes_0_5_deg: usize,
     successes_0_1_deg: usize,
+    below_floor: usize,
+    objective_min: f64,
+    objective_max: f64,
 }
 
 /// One row of `comparisons.csv`.
@@ -99,7 +102,7 @@ fn write<T: Serialize>(
 
 const STATS_HEADER: &str = "t1,t2,t3,solver,runs,ok,median_err_deg,median_objective,flipped,\
 unassembled,err_ci_low_deg,err_ci_high_deg,err_q1_deg,err_q3_deg,objective_q1,objective_q3,\
-successes_0_9_deg,successes_0_5_deg,successes_0_1_deg";
+successes_0_9_deg,successes_0_5_deg,successes_0_1_deg,below_floor,objective_min,objective_max";
 
 const COMPARISONS_HEADER: &str = "t1,t2,t3,a,b,pairs,p_holm,a12,verdict,test,p,\
 hodges_lehmann_deg,ok_a,runs_a,ok_b,runs_b,median_err_a_deg,median_err_b_deg";
@@ -139,6 +142,9 @@ pub fn stats_csv(summary: &Summary) -> Result<String, String> {
                     successes_0_9_deg: success(g, 0.9),
                     successes_0_5_deg: success(g, 0.5),
                     successes_0_1_deg: success(g, 0.1),
+                    below_floor: g.below_floor,
+                    objective_min: g.objective.min,
+                    objective_max: g.objective.max,
                 },
                 s.key.sweep.clone(),
             ));

@@ -35,7 +35,7 @@ use crate::model::{Configuration, Metrics, Objective, Status, metrics};
 /// reported, besides the best error found in the folder: the paper's 0.9 degrees, then 0.5 and 0.1.
 pub const ERROR_TARGETS_DEG: [f64; 3] = [0.9, 0.5, 0.1];
 
-/// The score of a `flipped` or `unassembled` run in the rank tests and `A12` (degrees). A
+/// The score of a `flipped`, `unassembled` or `below_floor` run in the rank tests and `A12` (degrees). A
 /// structural error never exceeds 180 degrees, so every failed run ranks as worse than every `ok`
 /// run, and failed runs tie among themselves (their errors mean nothing).
 pub const FAILED_RUN_PENALTY_DEG: f64 = 1000.0;
@@ -511,8 +511,8 @@ pub fn configuration_slug(configuration: Configuration) -> String {
 }
 
 /// The score the rank tests and `A12` compare (lower is better): `max_err_deg` for an `ok` run
-/// (a non-finite error counts as 180 degrees), [`FAILED_RUN_PENALTY_DEG`] for a `flipped` or
-/// `unassembled` one.
+/// (a non-finite error counts as 180 degrees), [`FAILED_RUN_PENALTY_DEG`] for any other
+/// status (`flipped`, `unassembled`, `below_floor`).
 pub fn score(run: &RunRecord) -> f64 {
     if run.status != Status::Ok {
         return FAILED_RUN_PENALTY_DEG;

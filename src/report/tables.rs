@@ -125,7 +125,7 @@ fn preamble(summary: &Summary) -> Vec<String> {
         "Methods. Error statistics (median, IQR, {}-resample bootstrap 95 % CI of the median, \
          ChaCha8 seed {}) are over ok runs only, with the count beside them; F statistics over all \
          runs. A run's score is its max structural error if ok, {FAILED_RUN_PENALTY_DEG} if \
-         flipped or unassembled (failures tie). Scores within {} degrees tie (single-linkage \
+         flipped, unassembled or below the transmission floor (failures tie). Scores within {} degrees tie (single-linkage \
          classes; the best design is chosen with F within {} relative tied too): tied pairs are dropped by the Wilcoxon test and share \
          ranks elsewhere. Two solvers are compared only when each has an ok run (else \
          not_comparable). Runs paired by replicate seed: Wilcoxon signed-rank (exact for fewer \
@@ -281,7 +281,7 @@ fn scenario_blocks(summary: &Summary, s: &ScenarioSummary) -> Vec<Block> {
     blocks.push(Block::Table(Table {
         caption: format!(
             "Configuration {label}: run counts by status and the best objective F over all runs \
-             (median, IQR of type-7 quartiles, min, max)."
+             (median, IQR of type-7 quartiles, min; the largest, often a failed run's, is in stats.csv)."
         ),
         label: format!("tab:counts-{slug}"),
         header: [
@@ -290,10 +290,10 @@ fn scenario_blocks(summary: &Summary, s: &ScenarioSummary) -> Vec<Block> {
             "ok",
             "flipped",
             "unassembled",
+            "below floor",
             "F median",
             "F IQR",
             "F min",
-            "F max",
         ]
         .map(String::from)
         .to_vec(),
@@ -307,10 +307,10 @@ fn scenario_blocks(summary: &Summary, s: &ScenarioSummary) -> Vec<Block> {
                     g.ok.to_string(),
                     g.flipped.to_string(),
                     g.unassembled.to_string(),
+                    g.below_floor.to_string(),
                     sig(g.objective.median, 4),
                     sig(g.objective.iqr(), 3),
                     sig(g.objective.min, 4),
-                    sig(g.objective.max, 4),
                 ]
             })
             .collect(),

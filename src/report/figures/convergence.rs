@@ -182,10 +182,11 @@ pub fn no_ok_note(runs: &[&RunRecord]) -> Vec<String> {
     vec![
         "no run with status ok in this configuration".into(),
         format!(
-            "{} runs: {} flipped, {} unassembled",
+            "{} runs: {} flipped, {} unassembled, {} below the transmission floor",
             runs.len(),
             count(Status::Flipped),
-            count(Status::Unassembled)
+            count(Status::Unassembled),
+            count(Status::BelowFloor)
         ),
     ]
 }
