@@ -215,6 +215,25 @@ fn a_swept_run_through_shards_resume_and_merge_equals_unswept_reruns_of_each_val
         assert!(!beaten, "({e}, {m}) is dominated");
     }
 
+    // The main report never pools sweep points: each point's rows of stats.csv and
+    // comparisons.csv equal those of the unswept rerun at that value (with the sweep column
+    // appended), so the tests and rankings are over one problem each.
+    for file in ["stats.csv", "comparisons.csv"] {
+        let swept = rows(&d.join("merged").join(file));
+        assert_eq!(swept[0].last().unwrap().0, column, "{file}");
+        for floor in ["0", "30"] {
+            let out = format!("floor{floor}");
+            steerbench(d, &["report", &out]);
+            let single = rows(&d.join(&out).join(file));
+            let here: Vec<Vec<(String, String)>> = swept
+                .iter()
+                .filter(|r| value(r, column) == floor)
+                .map(|r| without(r, &[column]))
+                .collect();
+            assert_eq!(here, single, "{file} at floor {floor}");
+        }
+    }
+
     // The floor changed the answer (the sweep did something).
     let floors: Vec<&str> = merged_runs.iter().map(|r| value(r, "objective")).collect();
     assert_ne!(floors[..8], floors[8..]);

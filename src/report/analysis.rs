@@ -18,7 +18,7 @@
 use std::collections::BTreeMap;
 
 use super::stats::{self, MannWhitney, Resolution, Wilcoxon};
-use super::{ALPHA, FAILED_RUN_PENALTY_DEG, Group, Results, score, succeeds};
+use super::{ALPHA, FAILED_RUN_PENALTY_DEG, Group, Results, run_order, score, succeeds};
 use crate::experiment::anytime;
 use crate::experiment::manifest::ReportSettings;
 use crate::experiment::records::{AnytimeRecord, RunRecord};
@@ -419,8 +419,8 @@ impl ScenarioSummary {
 /// The best design of a configuration, re-evaluated.
 #[derive(Debug, Clone)]
 pub struct BestDesign {
-    /// The configuration.
-    pub configuration: Configuration,
+    /// The configuration and sweep point.
+    pub key: Key,
     /// The run that found it.
     pub run: RunRecord,
     /// Its metrics, recomputed from the design and the manifest.
@@ -605,9 +605,9 @@ impl Summary {
             .filter(|&b| b < results.manifest.budget)
             .collect();
         budgets.push(results.manifest.budget);
-        let scenarios: Vec<ScenarioSummary> = results
-            .grouped()
-            .into_iter()
+        let grouped = results.grouped();
+        let scenarios: Vec<ScenarioSummary> = grouped
+            .iter()
             .map(|c| {
                 let f_targets = f_targets(&c.groups);
                 let groups: Vec<GroupStats> = c
@@ -626,7 +626,7 @@ impl Summary {
                 ScenarioSummary {
                     key: Key {
                         configuration: c.configuration,
-                        sweep: Vec::new(),
+                        sweep: c.sweep.clone(),
                     },
                     f_targets,
                     groups,
@@ -635,14 +635,21 @@ impl Summary {
                 }
             })
             .collect();
-        let best = results
-            .configurations()
-            .into_iter()
-            .filter_map(|configuration| {
-                let run = results.best_run(configuration)?.clone();
+        let best = grouped
+            .iter()
+            .filter_map(|c| {
+                let run = c
+                    .groups
+                    .iter()
+                    .flat_map(|g| &g.runs)
+                    .min_by(|a, b| run_order(a, b, &results.settings))?
+                    .clone();
                 let metrics = results.metrics(&run)?;
                 Some(BestDesign {
-                    configuration,
+                    key: Key {
+                        configuration: c.configuration,
+                        sweep: c.sweep.clone(),
+                    },
                     run,
                     metrics,
                 })

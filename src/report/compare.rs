@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 
 use super::analysis::{self, Pairwise, Test, Verdict};
-use super::tables::{configuration_label, sig};
+use super::tables::sig;
 use super::{ALPHA, FAILED_RUN_PENALTY_DEG, Results, problem_difference};
 use crate::experiment::manifest::ReportSettings;
 
@@ -126,12 +126,16 @@ pub fn compare(
         results.settings = s;
     }
     let resolution = analysis::error_resolution(&results.settings);
-    let mut rows: Vec<(crate::model::Configuration, Pairwise)> = Vec::new();
+    let mut rows: Vec<(String, Pairwise)> = Vec::new();
     for c in results.grouped() {
         let ga = c.groups.iter().find(|g| g.solver == a);
         let gb = c.groups.iter().find(|g| g.solver == b);
         if let (Some(ga), Some(gb)) = (ga, gb) {
-            rows.push((c.configuration, analysis::pairwise(ga, gb, resolution)));
+            let label = super::tables::key_label(&analysis::Key {
+                configuration: c.configuration,
+                sweep: c.sweep.clone(),
+            });
+            rows.push((label, analysis::pairwise(ga, gb, resolution)));
         }
     }
     let mut family: Vec<Pairwise> = rows.iter().map(|(_, p)| p.clone()).collect();
@@ -182,7 +186,7 @@ pub fn compare(
         out.push_str(&format!(
             "t = {}: median max error {a} {} deg ({}/{} ok), {b} {} deg ({}/{} ok); {design}; \
              {test}\n  -> {}\n",
-            configuration_label(*configuration),
+            configuration,
             sig(c.median_a, 4),
             c.ok_a.0,
             c.ok_a.1,

@@ -4,7 +4,10 @@
 //!
 //! Mapping: one algorithm per solver (a folder `OUT/<solver>/`), one function per configuration
 //! (`function_id = 1 + 4 [t1 > 0] + 2 [t2 > 0] + [t3 > 0]`, the configuration code of the seed
-//! rule, `function_name = steering_<slug>` such as `steering_m1m1m1`), one instance (1), dimension
+//! rule, `function_name = steering_<slug>` such as `steering_m1m1m1`; in a swept folder each sweep
+//! point `k` (0-based, in plan order) is a function of its own, `function_id + 8 k`, its name
+//! followed by the swept values as in `steering_m1m1m1-objective-min_transmission_deg-35`), one
+//! instance (1), dimension
 //! the number of free design variables, one run per replicate. Per solver and configuration:
 //!
 //! - `OUT/<solver>/IOHprofiler_f{id}_{name}.json`: `suite`, `function_id`, `function_name`,
@@ -182,8 +185,21 @@ pub fn export(dir: &Path, out: &Path) -> Result<Exported, String> {
     let dimension = free.len();
     let mut files: Vec<(PathBuf, String)> = Vec::new();
     let mut count = 0;
+    let points = results.manifest.sweep.points();
     for c in results.grouped() {
-        let (id, name) = (function_id(c.configuration), function_name(c.configuration));
+        let point: Vec<f64> = c.groups[0]
+            .runs
+            .first()
+            .map_or_else(Vec::new, |r| results.point_of(r).to_vec());
+        let k = points.iter().position(|p| *p == point).unwrap_or(0) as u32;
+        let id = function_id(c.configuration) + 8 * k;
+        let name = format!(
+            "steering_{}",
+            super::tables::key_slug(&super::analysis::Key {
+                configuration: c.configuration,
+                sweep: c.sweep.clone(),
+            })
+        );
         for group in &c.groups {
             let folder = out.join(&group.solver);
             let dat_path = format!("data_f{id}_{name}/IOHprofiler_f{id}_DIM{dimension}.dat");

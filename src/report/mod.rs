@@ -62,6 +62,9 @@ pub struct Results {
     pub solver_order: Vec<String>,
     /// How scores are told apart (the first manifest's `[report]`, unless overridden).
     pub settings: ReportSettings,
+    /// The sweep values of each run of a swept folder (by `run`, in the order of
+    /// [`Sweep::names`](crate::experiment::manifest::Sweep::names)); empty without a sweep.
+    pub points: BTreeMap<usize, Vec<f64>>,
 }
 
 /// The runs of one solver on one configuration, in replicate order, with their anytime data.
@@ -82,6 +85,9 @@ pub struct Group {
 pub struct ConfigurationResults {
     /// The configuration.
     pub configuration: Configuration,
+    /// The sweep point (dotted field, value as written); empty without a sweep. Runs of different
+    /// sweep points solve different problems, so they are never pooled.
+    pub sweep: Vec<(String, String)>,
     /// One group per solver with runs here.
     pub groups: Vec<Group>,
 }
@@ -90,6 +96,8 @@ pub struct ConfigurationResults {
 struct Folder {
     manifest: Manifest,
     runs: Vec<RunRecord>,
+    /// Each run's sweep values, in the order of `runs` (empty points without a sweep).
+    points: Vec<Vec<f64>>,
     trace: Vec<TraceRecord>,
     anytime: Vec<AnytimeRecord>,
 }
@@ -133,7 +141,10 @@ impl Folder {
             ));
         }
         let manifest = manifest::load(&dir.join("manifest.toml")).map_err(|e| e.to_string())?;
-        let runs: Vec<RunRecord> = records::read(&dir.join("runs.csv"))?;
+        let (runs, points): (Vec<RunRecord>, Vec<Vec<f64>>) =
+            records::read_with(&dir.join("runs.csv"), &manifest.sweep.names())?
+                .into_iter()
+                .unzip();
         let trace_path = dir.join("trace.csv");
         let trace: Vec<TraceRecord> = if trace_path.exists() {
             records::read(&trace_path)?
@@ -164,6 +175,7 @@ impl Folder {
         Ok(Folder {
             manifest,
             runs,
+            points,
             trace,
             anytime,
         })
@@ -306,6 +318,7 @@ impl Results {
             anytime: Vec::new(),
             solver_order: Vec::new(),
             settings: first.manifest.report,
+            points: BTreeMap::new(),
         };
         let mut offset = 0;
         for (i, folder) in folders.into_iter().enumerate() {
@@ -326,6 +339,11 @@ impl Results {
             results
                 .solver_order
                 .extend(labels[i].iter().map(|l| rename(l)));
+            if !results.manifest.sweep.fields.is_empty() {
+                for (r, point) in folder.runs.iter().zip(folder.points) {
+                    results.points.insert(r.run + offset, point);
+                }
+            }
             results.runs.extend(folder.runs.into_iter().map(|mut r| {
                 r.solver = rename(&r.solver);
                 r.run += offset;
@@ -389,10 +407,13 @@ impl Results {
             anytime.entry(row.run).or_default().push(row.clone());
         }
         let solvers = self.solvers();
+        let names = self.manifest.sweep.names();
+        let points = self.manifest.sweep.points();
         self.configurations()
             .into_iter()
-            .map(|configuration| {
-                let groups = solvers
+            .flat_map(|configuration| points.iter().map(move |point| (configuration, point)))
+            .filter_map(|(configuration, point)| {
+                let groups: Vec<Group> = solvers
                     .iter()
                     .filter_map(|solver| {
                         let mut runs: Vec<RunRecord> = self
@@ -401,6 +422,7 @@ impl Results {
                             .filter(|r| {
                                 &r.solver == solver
                                     && configuration_of(r.t1, r.t2, r.t3) == Some(configuration)
+                                    && self.point_of(r) == point.as_slice()
                             })
                             .cloned()
                             .collect();
@@ -424,12 +446,22 @@ impl Results {
                         })
                     })
                     .collect();
-                ConfigurationResults {
+                (!groups.is_empty()).then(|| ConfigurationResults {
                     configuration,
+                    sweep: names
+                        .iter()
+                        .zip(point)
+                        .map(|(name, value)| (name.clone(), value.to_string()))
+                        .collect(),
                     groups,
-                }
+                })
             })
             .collect()
+    }
+
+    /// A run's sweep values (empty without a sweep).
+    pub fn point_of(&self, run: &RunRecord) -> &[f64] {
+        self.points.get(&run.run).map_or(&[], Vec::as_slice)
     }
 
     /// The smallest `max_err_deg` of an `ok` run in the folder, if any: the fourth error target.
@@ -453,14 +485,6 @@ impl Results {
         targets
     }
 
-    /// The best run of a configuration (by [`run_order`]), if it has runs.
-    pub fn best_run(&self, configuration: Configuration) -> Option<&RunRecord> {
-        self.runs
-            .iter()
-            .filter(|r| configuration_of(r.t1, r.t2, r.t3) == Some(configuration))
-            .min_by(|a, b| run_order(a, b, &self.settings))
-    }
-
     /// The configuration holding the best run of the folder, with that run.
     pub fn best_overall(&self) -> Option<(Configuration, &RunRecord)> {
         let run = self
@@ -470,24 +494,19 @@ impl Results {
         Some((configuration_of(run.t1, run.t2, run.t3)?, run))
     }
 
-    /// The objective of a configuration under the manifest's vehicle and settings.
-    pub fn objective(&self, configuration: Configuration) -> Objective {
-        Objective::new(
-            self.manifest.vehicle,
-            &self.manifest.objective,
-            configuration,
-        )
+    /// The objective a run solved: its configuration under the manifest's vehicle and settings,
+    /// with the run's sweep values put in ([`Manifest::problem_at`]).
+    pub fn objective_of(&self, run: &RunRecord) -> Option<Objective> {
+        let configuration = configuration_of(run.t1, run.t2, run.t3)?;
+        let (vehicle, settings) = self.manifest.problem_at(self.point_of(run));
+        Some(Objective::new(vehicle, &settings, configuration))
     }
 
-    /// Re-evaluates a run's design: all metrics of SPEC §3 on the manifest's sweep.
+    /// Re-evaluates a run's design: all metrics of SPEC §3 on its own problem's sweep.
     pub fn metrics(&self, run: &RunRecord) -> Option<Metrics> {
-        let configuration = configuration_of(run.t1, run.t2, run.t3)?;
-        let objective = self.objective(configuration);
-        Some(metrics::evaluate(
-            &objective,
-            &design_of(run),
-            self.manifest.objective.sweep_points,
-        ))
+        let objective = self.objective_of(run)?;
+        let points = objective.settings().sweep_points;
+        Some(metrics::evaluate(&objective, &design_of(run), points))
     }
 }
 

@@ -60,6 +60,16 @@ pub fn key_label(key: &super::analysis::Key) -> String {
     label
 }
 
+/// A scenario key as a file-name or LaTeX-label part: the configuration's slug, then each swept
+/// value (`m1m1m1`, `m1m1m1-objective-min_transmission_deg-35`).
+pub fn key_slug(key: &super::analysis::Key) -> String {
+    let mut slug = configuration_slug(key.configuration);
+    for (field, value) in &key.sweep {
+        slug.push_str(&format!("-{}-{value}", field.replace('.', "-")));
+    }
+    slug
+}
+
 /// A median with its CI and the count it is over: `0.123 [0.1, 0.2] (27/30 ok)`.
 fn median_cell(g: &super::analysis::GroupStats) -> String {
     if g.ok == 0 {
@@ -276,7 +286,7 @@ fn headline_blocks(summary: &Summary) -> Vec<Block> {
 /// The appendix tables of one configuration.
 fn scenario_blocks(summary: &Summary, s: &ScenarioSummary) -> Vec<Block> {
     let label = key_label(&s.key);
-    let slug = configuration_slug(s.key.configuration);
+    let slug = key_slug(&s.key);
     let mut blocks = vec![Block::Subsection(format!("Configuration t = {label}"))];
     blocks.push(Block::Table(Table {
         caption: format!(
@@ -536,7 +546,7 @@ fn best_blocks(summary: &Summary) -> Vec<Block> {
                 .iter()
                 .map(|b| {
                     let mut row = vec![
-                        configuration_label(b.configuration),
+                        key_label(&b.key),
                         b.run.solver.clone(),
                         b.run.replicate.to_string(),
                     ];
@@ -569,7 +579,7 @@ fn best_blocks(summary: &Summary) -> Vec<Block> {
                 .map(|b| {
                     let m = &b.metrics;
                     vec![
-                        configuration_label(b.configuration),
+                        key_label(&b.key),
                         sig(m.objective, 4),
                         sig(m.max_err_deg, 4),
                         sig(m.worst_inner_deg, 3),

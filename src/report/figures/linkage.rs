@@ -28,7 +28,7 @@ struct Drawn {
 
 /// Fig. 5 of the chosen run.
 pub fn figure(results: &Results, chosen: &Chosen<'_>) -> Result<String, String> {
-    let vehicle = results.manifest.vehicle;
+    let (vehicle, _) = results.manifest.problem_at(results.point_of(chosen.run));
     let x = super::design_of(chosen.run);
     let linkage = Linkage::new(&vehicle, &x, chosen.configuration);
     let a1 = (0.0, 0.0);

@@ -37,6 +37,8 @@ pub struct Chosen<'r> {
     pub configuration: Configuration,
     /// The run.
     pub run: &'r RunRecord,
+    /// Its sweep point (dotted field, value), empty without a sweep.
+    pub sweep: Vec<(String, String)>,
     /// How it was chosen, e.g. "median of 30 runs".
     pub why: String,
 }
@@ -74,10 +76,25 @@ impl Choice {
             None if present.contains(&paper) => paper,
             None => results.best_overall().map(|(c, _)| c).unwrap_or(present[0]),
         };
-        let here: Vec<&RunRecord> = results
+        let mut here: Vec<&RunRecord> = results
             .runs
             .iter()
             .filter(|r| super::configuration_of(r.t1, r.t2, r.t3) == Some(configuration))
+            .collect();
+        // A swept folder solves one problem per sweep point: the figures show the point of the
+        // configuration's best run (by `run_order`).
+        let point: Vec<f64> = here
+            .iter()
+            .min_by(|a, b| run_order(a, b, &results.settings))
+            .map_or_else(Vec::new, |best| results.point_of(best).to_vec());
+        here.retain(|r| results.point_of(r) == point.as_slice());
+        let sweep: Vec<(String, String)> = results
+            .manifest
+            .sweep
+            .names()
+            .into_iter()
+            .zip(&point)
+            .map(|(name, value)| (name, value.to_string()))
             .collect();
         let solvers: Vec<String> = results
             .solvers()
@@ -136,6 +153,7 @@ impl Choice {
         Ok(Some(Chosen {
             configuration,
             run,
+            sweep,
             why,
         }))
     }
@@ -158,7 +176,10 @@ pub fn all(results: &Results, choice: &Choice) -> Result<Vec<(String, String)>, 
     let index = |name: &str| solvers.iter().position(|s| s == name).unwrap_or(0);
     let configurations = results.grouped();
     for c in &configurations {
-        let slug = super::configuration_slug(c.configuration);
+        let slug = super::tables::key_slug(&super::analysis::Key {
+            configuration: c.configuration,
+            sweep: c.sweep.clone(),
+        });
         out.push((
             format!("convergence-{slug}.svg"),
             convergence::figure(c.configuration, &c.groups, &index)?,
@@ -184,12 +205,15 @@ pub fn all(results: &Results, choice: &Choice) -> Result<Vec<(String, String)>, 
     }
     if let Some(chosen) = chosen {
         // Figs. 6 and 7 read the same sweep of the same design: sweep it once.
+        let objective = results
+            .objective_of(chosen.run)
+            .expect("a chosen run has a configuration");
         let sweep = metrics::sweep(
-            &results.objective(chosen.configuration),
+            &objective,
             &design_of(chosen.run),
-            results.manifest.objective.sweep_points,
+            objective.settings().sweep_points,
         );
-        let max_inner = results.manifest.vehicle.max_inner_deg;
+        let max_inner = objective.vehicle().max_inner_deg;
         out.push((
             "error.svg".into(),
             angles::error_figure(&chosen, max_inner, &sweep)?,
@@ -205,13 +229,17 @@ pub fn all(results: &Results, choice: &Choice) -> Result<Vec<(String, String)>, 
 
 /// The subtitle naming the chosen run.
 fn design_label(chosen: &Chosen<'_>) -> String {
-    format!(
+    let mut label = format!(
         "{}, replicate {} ({}), t = {}",
         chosen.run.solver,
         chosen.run.replicate,
         chosen.why,
         super::tables::configuration_label(chosen.configuration)
-    )
+    );
+    for (field, value) in &chosen.sweep {
+        label.push_str(&format!(", {field} = {value}"));
+    }
+    label
 }
 
 /// A linear range that holds `lo..hi`, padded by 8 %, widened when degenerate.
