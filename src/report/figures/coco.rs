@@ -124,11 +124,13 @@ fn ecdf_chart(
     let mut svg = String::new();
     {
         let root = style::page(&mut svg, HEIGHT, title, subtitle)?;
-        let mut chart = ChartBuilder::on(&root)
-            .margin_right(style::px(20.0))
-            .margin_top(style::px(6.0))
-            .x_label_area_size(style::px(58.0))
-            .y_label_area_size(style::px(84.0))
+        let labels: Vec<&str> = if empty.is_some() {
+            Vec::new()
+        } else {
+            curves.iter().map(|c| c.0.as_str()).collect()
+        };
+        let (plot, key) = style::beside_legend(&root, &labels);
+        let mut chart = style::panel(&plot)
             .build_cartesian_2d((1.0..x_max * 1.2).log_scale(), 0.0..1.02)
             .map_err(style::fail)?;
         style::mesh(
@@ -159,7 +161,7 @@ fn ecdf_chart(
                     style::curve(&mut chart, &points, &look, k as f64 / curves.len() as f64)?;
                     entries.push((solver.clone(), look));
                 }
-                style::legend(&chart, &entries, Corner::UpperLeft)?;
+                style::legend_in(&key, &entries, Corner::UpperLeft)?;
             }
         }
         root.present().map_err(style::fail)?;
@@ -304,11 +306,13 @@ pub fn ert(
     let mut svg = String::new();
     {
         let root = style::page(&mut svg, HEIGHT, &title, &subtitle)?;
-        let mut chart = ChartBuilder::on(&root)
-            .margin_right(style::px(20.0))
-            .margin_top(style::px(6.0))
-            .x_label_area_size(style::px(58.0))
-            .y_label_area_size(style::px(84.0))
+        let labels: Vec<&str> = if targets.is_empty() {
+            Vec::new()
+        } else {
+            curves.iter().map(|c| c.0.as_str()).collect()
+        };
+        let (plot, key) = style::beside_legend(&root, &labels);
+        let mut chart = style::panel(&plot)
             .build_cartesian_2d((f_lo..f_hi).log_scale(), (y_lo..y_hi).log_scale())
             .map_err(style::fail)?;
         style::mesh(
@@ -327,7 +331,7 @@ pub fn ert(
                 style::curve(&mut chart, points, &look, k as f64 / curves.len() as f64)?;
                 entries.push((solver.clone(), look));
             }
-            style::legend(&chart, &entries, Corner::UpperRight)?;
+            style::legend_in(&key, &entries, Corner::UpperLeft)?;
         }
         root.present().map_err(style::fail)?;
     }
@@ -385,11 +389,13 @@ pub fn fixed_budget(
     let mut svg = String::new();
     {
         let root = style::page(&mut svg, HEIGHT, &title, subtitle)?;
-        let mut chart = ChartBuilder::on(&root)
-            .margin_right(style::px(20.0))
-            .margin_top(style::px(6.0))
-            .x_label_area_size(style::px(58.0))
-            .y_label_area_size(style::px(84.0))
+        let labels: Vec<&str> = if ok {
+            curves.iter().map(|c| c.0.as_str()).collect()
+        } else {
+            Vec::new()
+        };
+        let (plot, key) = style::beside_legend(&root, &labels);
+        let mut chart = style::panel(&plot)
             .build_cartesian_2d((500.0..x_hi).log_scale(), (y_lo..y_hi).log_scale())
             .map_err(style::fail)?;
         style::mesh(
@@ -423,7 +429,7 @@ pub fn fixed_budget(
                 style::markers(&mut chart, &median, &look)?;
                 entries.push((solver.clone(), look));
             }
-            style::legend(&chart, &entries, Corner::LowerLeft)?;
+            style::legend_in(&key, &entries, Corner::UpperLeft)?;
         }
         root.present().map_err(style::fail)?;
     }

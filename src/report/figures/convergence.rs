@@ -127,11 +127,13 @@ pub fn figure(
     let mut svg = String::new();
     {
         let root = style::page(&mut svg, HEIGHT, &title, subtitle)?;
-        let mut chart = ChartBuilder::on(&root)
-            .margin_right(style::px(20.0))
-            .margin_top(style::px(6.0))
-            .x_label_area_size(style::px(58.0))
-            .y_label_area_size(style::px(84.0))
+        let labels: Vec<&str> = if ok == 0 {
+            Vec::new()
+        } else {
+            curves.iter().map(|c| c.solver.as_str()).collect()
+        };
+        let (plot, key) = style::beside_legend(&root, &labels);
+        let mut chart = style::panel(&plot)
             .build_cartesian_2d((1.0..x_hi).log_scale(), (y_lo..y_hi).log_scale())
             .map_err(style::fail)?;
         style::mesh(
@@ -162,7 +164,7 @@ pub fn figure(
                 style::curve(&mut chart, &median, &look, k as f64 / curves.len() as f64)?;
                 entries.push((curve.solver.clone(), look));
             }
-            style::legend(&chart, &entries, Corner::LowerLeft)?;
+            style::legend_in(&key, &entries, Corner::UpperLeft)?;
             if clipped {
                 style::note_corner(
                     &chart,
@@ -176,17 +178,20 @@ pub fn figure(
     Ok(style::finish(svg, HEIGHT))
 }
 
-/// The note of a configuration without `ok` runs: how its runs ended.
+/// The note of a configuration without `ok` runs: how its runs ended (statuses that occur).
 pub fn no_ok_note(runs: &[&RunRecord]) -> Vec<String> {
-    let count = |s: Status| runs.iter().filter(|r| r.status == s).count();
+    let ended: Vec<String> = [
+        (Status::Flipped, "flipped"),
+        (Status::Unassembled, "unassembled"),
+        (Status::BelowFloor, "below the transmission floor"),
+    ]
+    .iter()
+    .map(|&(status, words)| (runs.iter().filter(|r| r.status == status).count(), words))
+    .filter(|&(n, _)| n > 0)
+    .map(|(n, words)| format!("{n} {words}"))
+    .collect();
     vec![
         "no run with status ok in this configuration".into(),
-        format!(
-            "{} runs: {} flipped, {} unassembled, {} below the transmission floor",
-            runs.len(),
-            count(Status::Flipped),
-            count(Status::Unassembled),
-            count(Status::BelowFloor)
-        ),
+        format!("{} runs: {}", runs.len(), ended.join(", ")),
     ]
 }

@@ -374,6 +374,14 @@ pub fn marker_at(area: &Area<'_>, p: (i32, i32), look: &Look) -> Result<(), Stri
     .map_err(fail)
 }
 
+/// A legend box's padding, line-sample length, gap before the label, row height and inset from
+/// its area's edge (printed px).
+const LEGEND_PAD: f64 = 8.0;
+const LEGEND_SAMPLE: f64 = 38.0;
+const LEGEND_GAP: f64 = 8.0;
+const LEGEND_ROW: f64 = TICK * 1.45;
+const LEGEND_INSET: f64 = 10.0;
+
 /// A corner of the plotting area for a legend or note.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Corner {
@@ -402,6 +410,43 @@ where
     legend_in(&chart.plotting_area().strip_coord_spec(), entries, corner)
 }
 
+/// The frame every log-axis panel of the report shares (convergence, ECDF, ERT, fixed budget):
+/// margins and label areas sized for [`TICK`] and [`LABEL`] text.
+pub fn panel<'a, 'b>(area: &'a Area<'b>) -> ChartBuilder<'a, 'b, SVGBackend<'b>> {
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin_right(px(12.0))
+        .margin_top(px(6.0))
+        .x_label_area_size(px(58.0))
+        .y_label_area_size(px(84.0));
+    builder
+}
+
+/// The printed size `(width, height)` of a legend box of `labels` ([`legend_in`]).
+fn legend_size(labels: &[&str]) -> (f64, f64) {
+    let widest = labels
+        .iter()
+        .map(|label| text_width(label, TICK))
+        .fold(0.0, f64::max);
+    (
+        LEGEND_PAD + LEGEND_SAMPLE + LEGEND_GAP + widest + LEGEND_PAD,
+        LEGEND_PAD + LEGEND_ROW * labels.len() as f64 + LEGEND_PAD * 0.5,
+    )
+}
+
+/// Splits `area` into the plot (left) and a column on its right just wide enough for the legend
+/// of `labels`: with ten solvers a legend inside the plot hides curves, so it goes beside it. No
+/// labels, no column.
+pub fn beside_legend<'b>(area: &Area<'b>, labels: &[&str]) -> (Area<'b>, Area<'b>) {
+    let (width, _) = area.dim_in_pixel();
+    let column = if labels.is_empty() {
+        0
+    } else {
+        px(legend_size(labels).0 + LEGEND_INSET)
+    };
+    area.split_horizontally((width as i32 - column).max(0))
+}
+
 /// [`legend`] on any area (its corner, inset by 10 px).
 pub fn legend_in(
     area: &Area<'_>,
@@ -411,18 +456,12 @@ pub fn legend_in(
     if entries.is_empty() {
         return Ok(());
     }
-    let (pad, sample, gap, row) = (8.0, 38.0, 8.0, TICK * 1.45);
-    let widest = entries
-        .iter()
-        .map(|(label, _)| text_width(label, TICK))
-        .fold(0.0, f64::max);
-    let (w, h) = (
-        pad + sample + gap + widest + pad,
-        pad + row * entries.len() as f64 + pad * 0.5,
-    );
+    let (pad, sample, gap, row) = (LEGEND_PAD, LEGEND_SAMPLE, LEGEND_GAP, LEGEND_ROW);
+    let labels: Vec<&str> = entries.iter().map(|(label, _)| label.as_str()).collect();
+    let (w, h) = legend_size(&labels);
     let (aw, ah) = area.dim_in_pixel();
     let (aw, ah) = (aw as f64 / SCALE, ah as f64 / SCALE);
-    let inset = 10.0;
+    let inset = LEGEND_INSET;
     let x = match corner {
         Corner::UpperLeft | Corner::LowerLeft => inset,
         Corner::UpperRight | Corner::LowerRight => aw - inset - w,
