@@ -13,11 +13,9 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use plotters::prelude::*;
-
-use super::Results;
 use super::stats;
 use super::tables::{configuration_label, sig};
+use super::{Results, figures};
 use crate::experiment::records::{self, RunRecord};
 use crate::model::{Status, Turns};
 
@@ -223,7 +221,7 @@ pub fn write(results: &Results) -> Result<Vec<PathBuf>, String> {
     let figures_dir = results.dir.join("figures");
     std::fs::create_dir_all(&figures_dir).map_err(|e| format!("{}: {e}", figures_dir.display()))?;
     for (f, name) in names.iter().enumerate() {
-        let svg = field_figure(&rows, f, name)?;
+        let svg = figures::sweep::field_figure(&field_series(&rows, f), name)?;
         put(format!("figures/sweep-{}.svg", name.replace('.', "-")), svg)?;
     }
     if names.iter().any(|n| n == "objective.min_transmission_deg") {
@@ -281,34 +279,20 @@ pub fn write(results: &Results) -> Result<Vec<PathBuf>, String> {
             )
             .expect("writing to a String");
         }
-        put("figures/pareto.svg".into(), pareto_figure(&points, &front)?)?;
+        put(
+            "figures/pareto.svg".into(),
+            figures::sweep::pareto_figure(&points, &front)?,
+        )?;
     }
     put("sweep.md".into(), md)?;
     Ok(written)
 }
 
-fn fail<E: std::fmt::Display>(error: E) -> String {
-    format!("figure: {error}")
-}
-
-/// Okabe–Ito colours, one per series.
-const PALETTE: [RGBColor; 7] = [
-    RGBColor(0, 114, 178),
-    RGBColor(213, 94, 0),
-    RGBColor(0, 158, 115),
-    RGBColor(204, 121, 167),
-    RGBColor(230, 159, 0),
-    RGBColor(86, 180, 233),
-    RGBColor(0, 0, 0),
-];
-
-/// `(swept value, best error, median error)`.
-type SeriesPoint = (f64, f64, f64);
-
-/// Best (solid) and median (dashed points) error against swept field `f`, one series per
-/// configuration and solver (and value of the other field, if any).
-fn field_figure(rows: &[Row], f: usize, name: &str) -> Result<String, String> {
-    let mut series: Vec<(String, Vec<SeriesPoint>)> = Vec::new();
+/// The series of the figure of swept field `f`: one per configuration and solver (and value of
+/// the other field, if any), each `(swept value, best error, median error)` over the sweep
+/// points with an `ok` run.
+fn field_series(rows: &[Row], f: usize) -> Vec<(String, Vec<figures::sweep::SweepPoint>)> {
+    let mut series: Vec<(String, Vec<figures::sweep::SweepPoint>)> = Vec::new();
     for row in rows {
         let (t1, t2, t3) = row.configuration;
         let others: Vec<String> = row
@@ -318,7 +302,9 @@ fn field_figure(rows: &[Row], f: usize, name: &str) -> Result<String, String> {
             .filter(|(i, _)| *i != f)
             .map(|(_, v)| v.to_string())
             .collect();
-        let label = format!("({t1},{t2},{t3}) {} {}", row.solver, others.join(" "));
+        let label = format!("({t1},{t2},{t3}) {} {}", row.solver, others.join(" "))
+            .trim_end()
+            .to_string();
         let (Some(best), Some(median)) = (row.best(), row.median_error()) else {
             continue;
         };
@@ -328,127 +314,7 @@ fn field_figure(rows: &[Row], f: usize, name: &str) -> Result<String, String> {
             None => series.push((label, vec![entry])),
         }
     }
-    let xs = series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0));
-    let ys = series
-        .iter()
-        .flat_map(|(_, p)| p.iter().flat_map(|q| [q.1, q.2]));
-    let (x0, x1) = range(xs);
-    let (y0, y1) = range(ys);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (860, 560)).into_drawing_area();
-        root.fill(&WHITE).map_err(fail)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!("best (line) and median (dots) max error against {name}"),
-                ("sans-serif", 18),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(fail)?;
-        chart
-            .configure_mesh()
-            .x_desc(name)
-            .y_desc("max structural error (deg)")
-            .draw()
-            .map_err(fail)?;
-        for (i, (label, points)) in series.iter().enumerate() {
-            let colour = PALETTE[i % PALETTE.len()];
-            chart
-                .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), colour))
-                .map_err(fail)?
-                .label(label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], colour));
-            chart
-                .draw_series(
-                    points
-                        .iter()
-                        .map(|p| Circle::new((p.0, p.2), 3, colour.filled())),
-                )
-                .map_err(fail)?;
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(fail)?;
-        root.present().map_err(fail)?;
-    }
-    Ok(svg)
-}
-
-/// Every `ok` design as (transmission, error), the non-dominated ones marked and joined.
-fn pareto_figure(points: &[(f64, f64)], front: &[bool]) -> Result<String, String> {
-    let (x0, x1) = range(points.iter().map(|p| p.1));
-    let (y0, y1) = range(points.iter().map(|p| p.0));
-    let mut members: Vec<(f64, f64)> = points
-        .iter()
-        .zip(front)
-        .filter(|(_, on)| **on)
-        .map(|(p, _)| (p.1, p.0))
-        .collect();
-    members.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (860, 560)).into_drawing_area();
-        root.fill(&WHITE).map_err(fail)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                "max structural error against min transmission angle (front marked)",
-                ("sans-serif", 18),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(fail)?;
-        chart
-            .configure_mesh()
-            .x_desc("min transmission angle over the turns optimized (deg)")
-            .y_desc("max structural error (deg)")
-            .draw()
-            .map_err(fail)?;
-        chart
-            .draw_series(
-                points
-                    .iter()
-                    .map(|p| Circle::new((p.1, p.0), 2, PALETTE[5].filled())),
-            )
-            .map_err(fail)?;
-        chart
-            .draw_series(LineSeries::new(members.iter().copied(), PALETTE[1]))
-            .map_err(fail)?;
-        chart
-            .draw_series(
-                members
-                    .iter()
-                    .map(|&p| Circle::new(p, 4, PALETTE[1].filled())),
-            )
-            .map_err(fail)?;
-        root.present().map_err(fail)?;
-    }
-    Ok(svg)
-}
-
-/// A linear range holding the values, padded by 5 %, widened when degenerate.
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-    if lo > hi {
-        return (0.0, 1.0);
-    }
-    let pad = if hi - lo < 1e-12 {
-        lo.abs().max(1.0) * 0.1
-    } else {
-        0.05 * (hi - lo)
-    };
-    (lo - pad, hi + pad)
+    series
 }
 
 #[cfg(test)]

@@ -396,7 +396,7 @@ pub fn fixed_budget(
         };
         let (plot, key) = style::beside_legend(&root, &labels);
         let mut chart = style::panel(&plot)
-            .build_cartesian_2d((500.0..x_hi).log_scale(), (y_lo..y_hi).log_scale())
+            .build_cartesian_2d((500.0..x_hi).log_scale(), style::log_axis(y_lo, y_hi))
             .map_err(style::fail)?;
         style::mesh(
             &mut chart,

@@ -12,6 +12,7 @@ mod coco;
 mod convergence;
 mod linkage;
 pub mod style;
+pub mod sweep;
 
 use super::{Results, design_of, run_order, score};
 use crate::experiment::records::RunRecord;

@@ -12,6 +12,7 @@
 //! Greek letter twice; the box is sized for [`TEXT_WIDTH_EM`] em per character.
 
 use plotters::coord::Shift;
+use plotters::coord::combinators::{LogCoord, WithKeyPoints};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -422,6 +423,45 @@ pub fn panel<'a, 'b>(area: &'a Area<'b>) -> ChartBuilder<'a, 'b, SVGBackend<'b>>
     builder
 }
 
+/// A logarithmic axis on `lo..hi` labelled at [`log_ticks`] (plotters labels only the powers of
+/// ten, often one or none on a short axis).
+pub fn log_axis(lo: f64, hi: f64) -> WithKeyPoints<LogCoord<f64>> {
+    (lo..hi).log_scale().with_key_points(log_ticks(lo, hi))
+}
+
+/// The labelled values of a logarithmic axis on `lo..hi` (`0 < lo < hi`): 1, 2 and 5 times each
+/// power of ten when it spans less than two decades, the powers of ten otherwise; every integer
+/// multiple when those give fewer than two labels.
+pub fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let steps: &[f64] = if hi / lo < 100.0 {
+        &[1.0, 2.0, 5.0]
+    } else {
+        &[1.0]
+    };
+    let ticks = ticks_at(lo, hi, steps);
+    if ticks.len() >= 2 {
+        return ticks;
+    }
+    ticks_at(lo, hi, &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
+}
+
+/// `step * 10^k` for every `k` and step that falls in `lo..=hi`.
+fn ticks_at(lo: f64, hi: f64, steps: &[f64]) -> Vec<f64> {
+    let mut ticks = Vec::new();
+    let mut exponent = lo.log10().floor() as i32;
+    while 10f64.powi(exponent) <= hi {
+        for step in steps {
+            // `step * 10^k` rounded to the decimal it names (0.2, not 0.20000000000000004).
+            let t: f64 = format!("{step}e{exponent}").parse().expect("a decimal");
+            if t >= lo && t <= hi {
+                ticks.push(t);
+            }
+        }
+        exponent += 1;
+    }
+    ticks
+}
+
 /// The printed size `(width, height)` of a legend box of `labels` ([`legend_in`]).
 fn legend_size(labels: &[&str]) -> (f64, f64) {
     let widest = labels
@@ -584,6 +624,17 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn log_ticks_label_short_axes_at_one_two_five_and_long_ones_at_decades() {
+        assert_eq!(log_ticks(0.09, 3.48), [0.1, 0.2, 0.5, 1.0, 2.0]);
+        assert_eq!(log_ticks(0.3, 0.45), [0.3, 0.4]);
+        assert_eq!(log_ticks(1.5e-5, 2.0e-3), [1e-4, 1e-3]);
+        assert_eq!(
+            log_ticks(1e-4, 1e2),
+            [1e-4, 1e-3, 1e-2, 0.1, 1.0, 10.0, 100.0]
+        );
+    }
 
     #[test]
     fn printed_size_replaces_the_drawing_size_once() {

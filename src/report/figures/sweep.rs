@@ -1,0 +1,132 @@
+//! The figures of a sweep (SPEC §7), drawn from the rows `report::sweep` computes: per swept field,
+//! the best (line) and median (markers only) dense-sweep error of the `ok` runs against the swept
+//! value, one series per configuration and solver (and value of the other field); and, for a
+//! swept transmission floor, every `ok` design as (least transmission angle, max error) with the
+//! Pareto front joined. Errors span decades across configurations, so the error axis is
+//! logarithmic.
+
+use plotters::prelude::*;
+
+use super::style::{self, Corner};
+use super::{linear_range, log_range};
+
+/// Printed height of a sweep figure.
+const HEIGHT: u32 = 600;
+
+/// The lowest error an axis shows (degrees).
+const FLOOR_DEG: f64 = 1e-6;
+
+/// `(swept value, best error, median error)` of one sweep point.
+pub type SweepPoint = (f64, f64, f64);
+
+/// Best (line) and median (markers) max error against the swept field `name`, one series per
+/// `(label, points)`.
+pub fn field_figure(series: &[(String, Vec<SweepPoint>)], name: &str) -> Result<String, String> {
+    let xs = series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0));
+    let (x_lo, x_hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+        (lo.min(x), hi.max(x))
+    });
+    let (x0, x1) = linear_range(x_lo, x_hi);
+    let ys = series
+        .iter()
+        .flat_map(|(_, p)| p.iter().flat_map(|q| [q.1, q.2]))
+        .filter(|y| y.is_finite());
+    let (y_lo, y_hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
+        (lo.min(y), hi.max(y))
+    });
+    let (y0, y1) = log_range(y_lo / 1.3, y_hi * 1.3, FLOOR_DEG);
+    let title = format!("Max structural error against {name}");
+    let subtitle = "best ok design (line) and median of the ok designs (markers)";
+    let mut svg = String::new();
+    {
+        let root = style::page(&mut svg, HEIGHT, &title, subtitle)?;
+        let labels: Vec<&str> = series.iter().map(|(l, _)| l.as_str()).collect();
+        let (plot, key) = style::beside_legend(&root, &labels);
+        let mut chart = style::panel(&plot)
+            .build_cartesian_2d(x0..x1, style::log_axis(y0, y1))
+            .map_err(style::fail)?;
+        style::mesh(
+            &mut chart,
+            name,
+            "max structural error |ε| (deg)",
+            &style::tick,
+            &style::tick,
+        )?;
+        if series.is_empty() {
+            style::note_centre(&chart, &["no ok run at any sweep point".to_string()])?;
+        }
+        let clamp = |y: f64| y.clamp(y0, y1);
+        let mut entries = Vec::new();
+        for (i, (label, points)) in series.iter().enumerate() {
+            let look = style::look(i);
+            let best: Vec<(f64, f64)> = points.iter().map(|p| (p.0, clamp(p.1))).collect();
+            let median: Vec<(f64, f64)> = points.iter().map(|p| (p.0, clamp(p.2))).collect();
+            style::curve(&mut chart, &best, &look, 0.0)?;
+            style::markers(&mut chart, &median, &look)?;
+            entries.push((label.clone(), look));
+        }
+        style::legend_in(&key, &entries, Corner::UpperLeft)?;
+        root.present().map_err(style::fail)?;
+    }
+    Ok(style::finish(svg, HEIGHT))
+}
+
+/// Every `ok` design as `(error, transmission)` (grey markers), the non-dominated ones (`front`)
+/// marked and joined in order of transmission.
+pub fn pareto_figure(points: &[(f64, f64)], front: &[bool]) -> Result<String, String> {
+    let (m_lo, m_hi) = points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.1), hi.max(p.1))
+        });
+    let (x0, x1) = linear_range(m_lo, m_hi);
+    let (e_lo, e_hi) = points
+        .iter()
+        .filter(|p| p.0.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.0), hi.max(p.0))
+        });
+    let (y0, y1) = log_range(e_lo / 1.3, e_hi * 1.3, FLOOR_DEG);
+    let mut members: Vec<(f64, f64)> = points
+        .iter()
+        .zip(front)
+        .filter(|(_, on)| **on)
+        .map(|(p, _)| (p.1, p.0.clamp(y0, y1)))
+        .collect();
+    members.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let all: Vec<(f64, f64)> = points.iter().map(|p| (p.1, p.0.clamp(y0, y1))).collect();
+    let title = "Max structural error against least transmission angle";
+    let subtitle = "every ok final design (grey); the Pareto front marked and joined";
+    let mut svg = String::new();
+    {
+        let root = style::page(&mut svg, HEIGHT, title, subtitle)?;
+        let designs = style::Look {
+            colour: RGBColor(150, 150, 150),
+            dash: None,
+            marker: style::Marker::Ring,
+        };
+        let front_look = style::look(1);
+        let entries = vec![
+            ("ok design".to_string(), designs),
+            ("Pareto front".to_string(), front_look),
+        ];
+        let labels: Vec<&str> = entries.iter().map(|(l, _)| l.as_str()).collect();
+        let (plot, key) = style::beside_legend(&root, &labels);
+        let mut chart = style::panel(&plot)
+            .build_cartesian_2d(x0..x1, style::log_axis(y0, y1))
+            .map_err(style::fail)?;
+        style::mesh(
+            &mut chart,
+            "least transmission angle over the turns optimized (deg)",
+            "max structural error |ε| (deg)",
+            &style::tick,
+            &style::tick,
+        )?;
+        style::markers(&mut chart, &all, &designs)?;
+        style::curve(&mut chart, &members, &front_look, 0.0)?;
+        style::markers(&mut chart, &members, &front_look)?;
+        style::legend_in(&key, &entries, Corner::UpperLeft)?;
+        root.present().map_err(style::fail)?;
+    }
+    Ok(style::finish(svg, HEIGHT))
+}
