@@ -158,6 +158,8 @@ pub struct Descent {
     mu: usize,
     /// All `lambda` weights, the last `lambda - mu` negative.
     weights: Vec<f64>,
+    /// Their sum (for the decay of `C`).
+    weight_sum: f64,
     mueff: f64,
     cc: f64,
     cs: f64,
@@ -175,6 +177,20 @@ pub struct Descent {
     inv_sqrt_c: DMatrix<f64>,
     pc: DVector<f64>,
     ps: DVector<f64>,
+    /// The asked genotypes, one per column (`n x lambda`), told back by [`Descent::tell`].
+    population: DMatrix<f64>,
+    /// `D z` of the point being sampled.
+    dz: Vec<f64>,
+    /// Column `i`: `y_{i:lambda} = (x_{i:lambda} - m) / sigma`, best first.
+    steps: DMatrix<f64>,
+    /// The population's indices, best first.
+    order: Vec<usize>,
+    /// `y_w` and `C^{-1/2} y_i` of the current generation.
+    y_w: Vec<f64>,
+    whitened: DVector<f64>,
+    /// `B^T` and `B D^{-1}`, for `C^{-1/2}`.
+    b_transposed: DMatrix<f64>,
+    b_over_d: DMatrix<f64>,
     generation: u64,
     evaluations: u64,
     eigen_evaluations: u64,
@@ -235,11 +251,13 @@ impl Descent {
             scale_to(&mut weights, (1.0 - c1 - cmu) / cmu / nf, true);
             scale_to(&mut weights, 1.0 + 2.0 * mueff_minus / (mueff + 2.0), true);
         }
+        let weight_sum = weights.iter().sum();
         Descent {
             n,
             lambda,
             mu,
             weights,
+            weight_sum,
             mueff,
             cc,
             cs,
@@ -256,6 +274,14 @@ impl Descent {
             inv_sqrt_c: DMatrix::identity(n, n),
             pc: DVector::zeros(n),
             ps: DVector::zeros(n),
+            population: DMatrix::zeros(n, lambda),
+            dz: vec![0.0; n],
+            steps: DMatrix::zeros(n, lambda),
+            order: (0..lambda).collect(),
+            y_w: vec![0.0; n],
+            whitened: DVector::zeros(n),
+            b_transposed: DMatrix::identity(n, n),
+            b_over_d: DMatrix::identity(n, n),
             generation: 0,
             evaluations: 0,
             eigen_evaluations: 0,
@@ -265,7 +291,7 @@ impl Descent {
             hist_median: Vec::new(),
             best: (f64::INFINITY, 0),
             flat_generations: 0,
-            last_values: Vec::new(),
+            last_values: Vec::with_capacity(lambda),
         }
     }
 
@@ -304,69 +330,91 @@ impl Descent {
         self.generation
     }
 
-    /// `lambda` new points `m + sigma B D z`, `z ~ N(0, I)`.
-    pub fn ask(&self, rng: &mut ChaCha8Rng) -> Vec<Vec<f64>> {
-        (0..self.lambda)
-            .map(|_| {
-                let dz = DVector::from_fn(self.n, |i, _| {
-                    self.d[i] * rng.sample::<f64, _>(StandardNormal)
-                });
-                let mut x = self.mean.clone();
-                x.gemv(self.sigma, &self.b, &dz, 1.0);
-                x.as_slice().to_vec()
-            })
-            .collect()
+    /// `lambda` new points `m + sigma B D z`, `z ~ N(0, I)`, one per column of the returned
+    /// `n x lambda` matrix, which the descent keeps for [`Descent::tell`]; written over the last
+    /// generation's, so a generation allocates nothing.
+    pub fn ask(&mut self, rng: &mut ChaCha8Rng) -> &DMatrix<f64> {
+        let (b, d) = (self.b.as_slice(), self.d.as_slice());
+        for x in self.population.as_mut_slice().chunks_exact_mut(self.n) {
+            for (dz, d) in self.dz.iter_mut().zip(d) {
+                *dz = d * rng.sample::<f64, _>(StandardNormal);
+            }
+            x.copy_from_slice(self.mean.as_slice());
+            gemv(x, self.sigma, b, &self.dz, 1.0);
+        }
+        &self.population
     }
 
-    /// Updates the distribution from the asked points and their values (in any order).
-    pub fn tell(&mut self, points: &[Vec<f64>], values: &[f64]) {
+    /// Updates the distribution from the values of the last asked points (`values[k]` of
+    /// column `k`).
+    pub fn tell(&mut self, values: &[f64]) {
+        assert_eq!(values.len(), self.lambda, "one value per asked point");
         let (n, nf) = (self.n, self.n as f64);
-        let mut order: Vec<usize> = (0..points.len()).collect();
-        order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+        // Unstable sort, ties by index: the order a stable sort gives, without its buffer.
+        self.order
+            .sort_unstable_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
         self.generation += 1;
-        self.evaluations += points.len() as u64;
-        let sorted: Vec<f64> = order.iter().map(|&i| values[i]).collect();
-        if sorted[0] < self.best.0 {
-            self.best = (sorted[0], self.evaluations);
+        self.evaluations += self.lambda as u64;
+        self.last_values.clear();
+        self.last_values
+            .extend(self.order.iter().map(|&k| values[k]));
+        if self.last_values[0] < self.best.0 {
+            self.best = (self.last_values[0], self.evaluations);
         }
 
-        let y: Vec<DVector<f64>> = order
-            .iter()
-            .map(|&i| (DVector::from_column_slice(&points[i]) - &self.mean) / self.sigma)
-            .collect();
-        let mut y_w = DVector::zeros(n);
-        for (yi, &w) in y[..self.mu].iter().zip(&self.weights) {
-            y_w.axpy(w, yi, 1.0);
+        let population = self.population.as_slice();
+        let steps = self.steps.as_mut_slice();
+        for (y, &k) in steps.chunks_exact_mut(n).zip(&self.order) {
+            let x = &population[k * n..(k + 1) * n];
+            for ((y, x), m) in y.iter_mut().zip(x).zip(self.mean.as_slice()) {
+                *y = (x - m) / self.sigma;
+            }
         }
-        self.mean.axpy(self.sigma, &y_w, 1.0);
+        let steps = self.steps.as_slice();
+        let y_w = &mut self.y_w;
+        y_w.fill(0.0);
+        for (y, &w) in steps.chunks_exact(n).take(self.mu).zip(&self.weights) {
+            axcpy(y_w, w, y, 1.0, 1.0);
+        }
+        axcpy(self.mean.as_mut_slice(), self.sigma, y_w, 1.0, 1.0);
 
         let cs = self.cs;
-        self.ps *= 1.0 - cs;
+        let ps = self.ps.as_mut_slice();
+        scale(ps, 1.0 - cs);
         let coefficient = (cs * (2.0 - cs) * self.mueff).sqrt();
-        self.ps.gemv(coefficient, &self.inv_sqrt_c, &y_w, 1.0);
+        gemv(ps, coefficient, self.inv_sqrt_c.as_slice(), y_w, 1.0);
         let g = self.generation as f64;
         let ps_sq = self.ps.norm_squared() / (1.0 - (1.0 - cs).powf(2.0 * g));
         let hsig = ps_sq / nf - 1.0 < 1.0 + 4.0 / (nf + 1.0);
         let cc = self.cc;
-        self.pc = &self.pc * (1.0 - cc);
+        let pc = self.pc.as_mut_slice();
+        scale(pc, 1.0 - cc);
         if hsig {
-            self.pc += &y_w * (cc * (2.0 - cc) * self.mueff).sqrt();
+            let coefficient = (cc * (2.0 - cc) * self.mueff).sqrt();
+            for (p, y) in pc.iter_mut().zip(y_w.iter()) {
+                *p += y * coefficient;
+            }
         }
         let c1a = self.c1 * (1.0 - if hsig { 0.0 } else { cc * (2.0 - cc) });
-        let weight_sum: f64 = self.weights.iter().sum();
         // In place: C <- (1 - c1a - cmu sum w) C + c1 pc pc^T + cmu sum w°_i y_i y_i^T, the
         // negative weights rescaled by the Mahalanobis norms under the old C.
-        self.c *= 1.0 - c1a - self.cmu * weight_sum;
-        self.c.ger(self.c1, &self.pc, &self.pc, 1.0);
-        let mut whitened = DVector::zeros(n);
-        for (yi, &w) in y.iter().zip(&self.weights) {
+        let c = self.c.as_mut_slice();
+        scale(c, 1.0 - c1a - self.cmu * self.weight_sum);
+        ger(c, self.c1, pc, pc, 1.0);
+        for (y, &w) in steps.chunks_exact(n).zip(&self.weights) {
             let w = if w >= 0.0 {
                 w
             } else {
-                whitened.gemv(1.0, &self.inv_sqrt_c, yi, 0.0);
-                w * nf / (whitened.norm() + 1e-9).powi(2)
+                gemv(
+                    self.whitened.as_mut_slice(),
+                    1.0,
+                    self.inv_sqrt_c.as_slice(),
+                    y,
+                    0.0,
+                );
+                w * nf / (self.whitened.norm() + 1e-9).powi(2)
             };
-            self.c.ger(self.cmu * w, yi, yi, 1.0);
+            ger(c, self.cmu * w, y, y, 1.0);
         }
 
         let step = (cs / self.damps) * (self.ps.norm() / self.chi_n - 1.0);
@@ -378,6 +426,7 @@ impl Descent {
         }
 
         // Fitness histories (pycma's fit.hist, histbest, histmedian).
+        let sorted = &self.last_values;
         self.hist.insert(0, sorted[0]);
         self.hist
             .truncate((10.0 + 30.0 * nf / self.lambda as f64).ceil() as usize);
@@ -396,23 +445,31 @@ impl Descent {
         } else {
             self.flat_generations += 1;
         }
-        self.last_values = sorted;
     }
 
-    /// `C = B D^2 B^T` by nalgebra's symmetric eigendecomposition.
+    /// `C = B D^2 B^T` by nalgebra's symmetric eigendecomposition, after symmetrizing `C` in
+    /// place (`(C + C^T) / 2`); `C^{-1/2} = (B D^{-1}) B^T`.
+    #[inline(never)]
     fn decompose(&mut self) {
         self.eigen_evaluations = self.evaluations;
-        let symmetric = (&self.c + self.c.transpose()) * 0.5;
-        let eigen = SymmetricEigen::new(symmetric.clone());
+        let n = self.n;
+        for j in 0..n {
+            for i in 0..j {
+                let mean = (self.c[(i, j)] + self.c[(j, i)]) * 0.5;
+                self.c[(i, j)] = mean;
+                self.c[(j, i)] = mean;
+            }
+        }
+        let eigen = SymmetricEigen::new(self.c.clone());
         self.b = eigen.eigenvectors;
         self.d = eigen.eigenvalues.map(|v| v.max(f64::MIN_POSITIVE).sqrt());
-        let mut b_over_d = self.b.clone();
-        for (mut column, d) in b_over_d.column_iter_mut().zip(self.d.iter()) {
+        self.b_over_d.copy_from(&self.b);
+        for (mut column, d) in self.b_over_d.column_iter_mut().zip(self.d.iter()) {
             column /= *d;
         }
+        self.b.transpose_to(&mut self.b_transposed);
         self.inv_sqrt_c
-            .gemm(1.0, &b_over_d, &self.b.transpose(), 0.0);
-        self.c = symmetric;
+            .gemm(1.0, &self.b_over_d, &self.b_transposed, 0.0);
     }
 
     /// The first termination criterion that holds, if any (checked after [`Descent::tell`]).
@@ -426,11 +483,13 @@ impl Descent {
         if g as f64 >= self.maxiter {
             return Some(Termination::MaxIter);
         }
-        let sd: Vec<f64> = (0..n).map(|j| self.sigma * self.c[(j, j)].sqrt()).collect();
-        if sd.iter().any(|&s| s > self.sigma0 * 1e3) {
+        let sd = |j: usize| self.sigma * self.c[(j, j)].sqrt();
+        if (0..n).map(sd).any(|s| s > self.sigma0 * 1e3) {
             return Some(Termination::TolFacUpX);
         }
-        if sd.iter().all(|&s| s < 1e-11) && self.pc.iter().all(|p| (self.sigma * p).abs() < 1e-11) {
+        if (0..n).map(sd).all(|s| s < 1e-11)
+            && self.pc.iter().all(|p| (self.sigma * p).abs() < 1e-11)
+        {
             return Some(Termination::TolX);
         }
         let range = |v: &[f64]| {
@@ -460,12 +519,12 @@ impl Descent {
         if self.sigma / d_max > self.sigma0 * 1e20 {
             return Some(Termination::TolUpSigma);
         }
-        if (0..n).any(|j| self.mean[j] == self.mean[j] + 0.2 * sd[j]) {
+        if (0..n).any(|j| self.mean[j] == self.mean[j] + 0.2 * sd(j)) {
             return Some(Termination::NoEffectCoord);
         }
         let i = (g % n as u64) as usize;
-        let axis = self.b.column(i) * (0.1 * self.sigma * self.d[i]);
-        if (0..n).all(|j| self.mean[j] == self.mean[j] + axis[j]) {
+        let scale = 0.1 * self.sigma * self.d[i];
+        if (0..n).all(|j| self.mean[j] == self.mean[j] + self.b[(j, i)] * scale) {
             return Some(Termination::NoEffectAxis);
         }
         if d_max > 1e7 * self.d.min() {
@@ -475,6 +534,48 @@ impl Descent {
             return Some(Termination::TolFlatFitness);
         }
         None
+    }
+}
+
+// The vector operations of a generation, on nalgebra's column-major storage as slices: at
+// `n = 6` its dynamically sized views and iterators cost more than the arithmetic. Each does
+// exactly the operations of the nalgebra method it replaces, in its order (`Matrix::axcpy`,
+// `gemv`, `ger`, `*=`), so the results are the same to the bit.
+
+/// `y <- a x c + b y` (`y` not read when `b = 0`).
+fn axcpy(y: &mut [f64], a: f64, x: &[f64], c: f64, b: f64) {
+    debug_assert_eq!(y.len(), x.len());
+    if b == 0.0 {
+        for (y, x) in y.iter_mut().zip(x) {
+            *y = a * x * c;
+        }
+    } else {
+        for (y, x) in y.iter_mut().zip(x) {
+            *y = a * x * c + b * *y;
+        }
+    }
+}
+
+/// `y <- alpha A x + beta y` for a column-major `A` with `y.len()` rows, column by column.
+fn gemv(y: &mut [f64], alpha: f64, a: &[f64], x: &[f64], beta: f64) {
+    debug_assert_eq!(a.len(), y.len() * x.len());
+    for (j, (column, &xj)) in a.chunks_exact(y.len()).zip(x).enumerate() {
+        axcpy(y, alpha, column, xj, if j == 0 { beta } else { 1.0 });
+    }
+}
+
+/// `C <- alpha x y^T + beta C` for a column-major `C` with `x.len()` rows.
+fn ger(c: &mut [f64], alpha: f64, x: &[f64], y: &[f64], beta: f64) {
+    debug_assert_eq!(c.len(), x.len() * y.len());
+    for (column, &yj) in c.chunks_exact_mut(x.len()).zip(y) {
+        axcpy(column, alpha * yj, x, 1.0, beta);
+    }
+}
+
+/// `v <- s v`.
+fn scale(v: &mut [f64], s: f64) {
+    for v in v {
+        *v *= s;
     }
 }
 
@@ -557,12 +658,14 @@ impl Solver for Cmaes {
         let problem = evaluator.problem();
         let (lower, upper) = (problem.lower().to_vec(), problem.upper().to_vec());
         let n = lower.len();
-        let to_box = |u: &[f64]| -> Vec<f64> {
-            u.iter()
-                .zip(lower.iter().zip(&upper))
-                .map(|(&u, (&lo, &hi))| (lo + box_transform(u) * (hi - lo)).clamp(lo, hi))
-                .collect()
+        // The phenotype of a genotype, written into `x`.
+        let to_box = |u: &[f64], x: &mut [f64]| {
+            for ((x, &u), (&lo, &hi)) in x.iter_mut().zip(u).zip(lower.iter().zip(&upper)) {
+                *x = (lo + box_transform(u) * (hi - lo)).clamp(lo, hi);
+            }
         };
+        let mut x = vec![0.0; n];
+        let mut values = Vec::new();
         let lambda0 = s.first_population(n);
         let mut pool: Vec<(f64, Vec<f64>)> = Vec::new();
         let (mut small_evaluations, mut large_evaluations) = (0u64, 0u64);
@@ -608,23 +711,23 @@ impl Solver for Cmaes {
             let mut best: Option<(f64, Vec<f64>)> = None;
             loop {
                 let points = descent.ask(rng);
-                let mut values = Vec::with_capacity(points.len());
-                for u in &points {
+                values.clear();
+                for u in points.column_iter() {
                     if evaluator.exhausted() {
                         break;
                     }
-                    let x = to_box(u);
+                    to_box(u.as_slice(), &mut x);
                     let value = evaluator.value(&x);
                     if best.as_ref().is_none_or(|(b, _)| value < *b) {
-                        best = Some((value, x));
+                        best = Some((value, x.clone()));
                     }
                     values.push(value);
                 }
-                if values.len() < points.len() {
+                if values.len() < points.ncols() {
                     pool.extend(best);
                     break 'restarts;
                 }
-                descent.tell(&points, &values);
+                descent.tell(&values);
                 if descent.stop().is_some() {
                     break;
                 }
