@@ -99,10 +99,13 @@ fn evaluations_to_target(f: fn(&[f64]) -> f64, seed: u64) -> u64 {
     let mut rng = rng(seed);
     let mut evaluations = 0;
     while evaluations < 100_000 {
-        let points = descent.ask(&mut rng);
-        let values: Vec<f64> = points.iter().map(|x| f(x)).collect();
-        evaluations += points.len() as u64;
-        descent.tell(&points, &values);
+        let values: Vec<f64> = descent
+            .ask(&mut rng)
+            .column_iter()
+            .map(|x| f(x.as_slice()))
+            .collect();
+        evaluations += values.len() as u64;
+        descent.tell(&values);
         if values.iter().any(|&v| v <= 1e-8) {
             return evaluations;
         }

@@ -54,7 +54,7 @@
 //! so overruns a budget, and has no bounds; what is needed here is one descent's update (above)
 //! plus the restart logic, on nalgebra 0.34.
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, DVector, SMatrix, SymmetricEigen};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -449,7 +449,6 @@ impl Descent {
 
     /// `C = B D^2 B^T` by nalgebra's symmetric eigendecomposition, after symmetrizing `C` in
     /// place (`(C + C^T) / 2`); `C^{-1/2} = (B D^{-1}) B^T`.
-    #[inline(never)]
     fn decompose(&mut self) {
         self.eigen_evaluations = self.evaluations;
         let n = self.n;
@@ -460,12 +459,16 @@ impl Descent {
                 self.c[(j, i)] = mean;
             }
         }
-        let eigen = SymmetricEigen::new(self.c.clone());
-        self.b = eigen.eigenvectors;
-        self.d = eigen.eigenvalues.map(|v| v.max(f64::MIN_POSITIVE).sqrt());
+        symmetric_eigen(&self.c, &mut self.b, &mut self.d);
+        for d in self.d.iter_mut() {
+            *d = d.max(f64::MIN_POSITIVE).sqrt();
+        }
         self.b_over_d.copy_from(&self.b);
-        for (mut column, d) in self.b_over_d.column_iter_mut().zip(self.d.iter()) {
-            column /= *d;
+        let columns = self.b_over_d.as_mut_slice().chunks_exact_mut(n);
+        for (column, d) in columns.zip(self.d.as_slice()) {
+            for v in column {
+                *v /= d;
+            }
         }
         self.b.transpose_to(&mut self.b_transposed);
         self.inv_sqrt_c
@@ -534,6 +537,35 @@ impl Descent {
             return Some(Termination::TolFlatFitness);
         }
         None
+    }
+}
+
+/// The eigenvectors (the columns of `b`) and eigenvalues (`d`) of the symmetric `c` by
+/// nalgebra's `SymmetricEigen`, for `n <= 8` on fixed-size (stack) matrices: the same generic
+/// algorithm doing the same operations in the same order, so the same result to the bit, without
+/// its heap allocations and dynamically sized loops (half its cost at `n = 6`).
+fn symmetric_eigen(c: &DMatrix<f64>, b: &mut DMatrix<f64>, d: &mut DVector<f64>) {
+    macro_rules! fixed {
+        ($n:literal) => {{
+            let c = SMatrix::<f64, $n, $n>::from_column_slice(c.as_slice());
+            let eigen = SymmetricEigen::new(c);
+            b.copy_from_slice(eigen.eigenvectors.as_slice());
+            d.copy_from_slice(eigen.eigenvalues.as_slice());
+        }};
+    }
+    match c.nrows() {
+        2 => fixed!(2),
+        3 => fixed!(3),
+        4 => fixed!(4),
+        5 => fixed!(5),
+        6 => fixed!(6),
+        7 => fixed!(7),
+        8 => fixed!(8),
+        _ => {
+            let eigen = SymmetricEigen::new(c.clone());
+            *b = eigen.eigenvectors;
+            *d = eigen.eigenvalues;
+        }
     }
 }
 
@@ -744,5 +776,69 @@ impl Solver for Cmaes {
         let candidates =
             super::argmin_glue::distinct_candidates(evaluator.best().map(|(_, z)| z), pool);
         SolverOutput { stop, candidates }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// A random symmetric positive definite `n x n` matrix `A A^T + I`, `A` standard normal.
+    fn covariance(n: usize, rng: &mut ChaCha8Rng) -> DMatrix<f64> {
+        let a = DMatrix::from_fn(n, n, |_, _| rng.sample::<f64, _>(StandardNormal));
+        &a * a.transpose() + DMatrix::identity(n, n)
+    }
+
+    #[test]
+    fn fixed_size_eigen_is_nalgebras_dynamic_one_to_the_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for n in 1..=10 {
+            for _ in 0..20 {
+                let c = covariance(n, &mut rng);
+                let reference = SymmetricEigen::new(c.clone());
+                let (mut b, mut d) = (DMatrix::zeros(n, n), DVector::zeros(n));
+                symmetric_eigen(&c, &mut b, &mut d);
+                assert_eq!(b, reference.eigenvectors, "n = {n}");
+                assert_eq!(d, reference.eigenvalues, "n = {n}");
+            }
+        }
+    }
+
+    #[test]
+    fn slice_operations_are_nalgebras_to_the_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let mut normal = || rng.sample::<f64, _>(StandardNormal);
+        for n in [1, 5, 6, 9] {
+            let a = DMatrix::from_fn(n, n, |_, _| normal());
+            let x = DVector::from_fn(n, |_, _| normal());
+            let y0 = DVector::from_fn(n, |_, _| normal());
+            let (alpha, beta) = (normal(), normal());
+            for beta in [0.0, 1.0, beta] {
+                let mut reference = y0.clone();
+                reference.gemv(alpha, &a, &x, beta);
+                let mut ours = y0.clone();
+                gemv(ours.as_mut_slice(), alpha, a.as_slice(), x.as_slice(), beta);
+                assert_eq!(ours, reference, "gemv, n = {n}, beta = {beta}");
+
+                let mut reference = a.clone();
+                reference.ger(alpha, &x, &y0, beta);
+                let mut ours = a.clone();
+                ger(
+                    ours.as_mut_slice(),
+                    alpha,
+                    x.as_slice(),
+                    y0.as_slice(),
+                    beta,
+                );
+                assert_eq!(ours, reference, "ger, n = {n}, beta = {beta}");
+
+                let mut reference = y0.clone();
+                reference.axpy(alpha, &x, beta);
+                let mut ours = y0.clone();
+                axcpy(ours.as_mut_slice(), alpha, x.as_slice(), 1.0, beta);
+                assert_eq!(ours, reference, "axpy, n = {n}, beta = {beta}");
+            }
+        }
     }
 }
