@@ -224,6 +224,81 @@ impl Ga {
             }
         }
     }
+
+    /// Eqs. 19–25 on a population ranked best first: children of pairs of the `N_sel` best rows
+    /// replace the rows chosen by [`Replacement`].
+    fn crossover(&self, population: &mut [Chromosome], n_var: usize, rng: &mut ChaCha8Rng) {
+        let s = &self.settings;
+        let n = population.len();
+        let n_sel = s.selected();
+        let elite = s.elitism.min(n);
+        // Children replace rows `first..n`: the discarded rows `N_sel..N` (Haupt & Haupt), or
+        // every row but the elite ones. The parents are the `N_sel` best of the sorted
+        // population, copied before any row is overwritten.
+        let first = match s.replacement {
+            Replacement::Discarded => n_sel,
+            Replacement::Generational => elite,
+        };
+        let parents: Vec<Vec<f64>> = population[..n_sel]
+            .iter()
+            .map(|row| row.genes.clone())
+            .collect();
+        let parent_costs: Vec<f64> = population[..n_sel].iter().map(|row| row.cost).collect();
+        let mut row = first;
+        while row < n {
+            let (ma, da) = self.draw_pair(rng, n_sel);
+            // Eq. 21: alpha = ceil(rand N_var), here 0-based.
+            let alpha = rng.random_range(0..n_var);
+            // Eqs. 22–23, tau uniform on [0, 1).
+            let tau: f64 = rng.random();
+            let (pm, pd) = (parents[ma][alpha], parents[da][alpha]);
+            let pn1 = pm - tau * (pm - pd);
+            let pn2 = pd + tau * (pm - pd);
+            // Eqs. 24–25: H1 is the father with gene alpha replaced, H2 the mother. A child
+            // equal to its parent keeps the parent's cost (not re-evaluated).
+            for (parent, gene) in [(ma, pn1), (da, pn2)] {
+                if row >= n {
+                    break; // an odd number of rows to fill: the last H2 is dropped
+                }
+                let mut child = Chromosome::new(parents[parent].clone());
+                if gene == child.genes[alpha] && parent_costs[parent].is_finite() {
+                    child.cost = parent_costs[parent];
+                    child.evaluated = true;
+                } else {
+                    child.genes[alpha] = gene;
+                }
+                population[row] = child;
+                row += 1;
+            }
+        }
+    }
+
+    /// Eqs. 26–27 on a population ranked best first: `N_mut` genes, each of a row drawn uniformly
+    /// among all but the `elitism` best, set to a uniform value in its bounds.
+    fn mutate(
+        &self,
+        population: &mut [Chromosome],
+        lower: &[f64],
+        upper: &[f64],
+        rng: &mut ChaCha8Rng,
+    ) {
+        let s = &self.settings;
+        let n = population.len();
+        let n_mut = s.mutated_genes(lower.len());
+        let elite = s.elitism.min(n);
+        let n_var = lower.len();
+        // Rows are still in rank order here; a row may be drawn more than once.
+        if elite < n {
+            for _ in 0..n_mut {
+                let i = rng.random_range(elite..n);
+                let j = rng.random_range(0..n_var);
+                let u: f64 = rng.random();
+                population[i].genes[j] = (upper[j] - lower[j]) * u + lower[j];
+                population[i].evaluated = false;
+                population[i].cost = f64::INFINITY;
+            }
+        }
+    }
 }
 
 impl Solver for Ga {
@@ -249,67 +324,13 @@ impl Solver for Ga {
             .collect();
         evaluate_pending(&mut population, evaluator);
 
-        let n_sel = s.selected();
-        let n_mut = s.mutated_genes(n_var);
-        let elite = s.elitism.min(n);
         let mut stop = StopReason::Budget;
         while !evaluator.exhausted() {
             // Rank by cost (stable, so ties keep their order and the run is reproducible).
             population.sort_by(|a, b| a.cost.total_cmp(&b.cost));
 
-            // Children replace rows `first..n`: the discarded rows `N_sel..N` (Haupt & Haupt), or
-            // every row but the elite ones. The parents are the `N_sel` best of the sorted
-            // population, copied before any row is overwritten.
-            let first = match s.replacement {
-                Replacement::Discarded => n_sel,
-                Replacement::Generational => elite,
-            };
-            let parents: Vec<Vec<f64>> = population[..n_sel]
-                .iter()
-                .map(|row| row.genes.clone())
-                .collect();
-            let parent_costs: Vec<f64> = population[..n_sel].iter().map(|row| row.cost).collect();
-            let mut row = first;
-            while row < n {
-                let (ma, da) = self.draw_pair(rng, n_sel);
-                // Eq. 21: alpha = ceil(rand N_var), here 0-based.
-                let alpha = rng.random_range(0..n_var);
-                // Eqs. 22–23, tau uniform on [0, 1).
-                let tau: f64 = rng.random();
-                let (pm, pd) = (parents[ma][alpha], parents[da][alpha]);
-                let pn1 = pm - tau * (pm - pd);
-                let pn2 = pd + tau * (pm - pd);
-                // Eqs. 24–25: H1 is the father with gene alpha replaced, H2 the mother. A child
-                // equal to its parent keeps the parent's cost (not re-evaluated).
-                for (parent, gene) in [(ma, pn1), (da, pn2)] {
-                    if row >= n {
-                        break; // an odd number of rows to fill: the last H2 is dropped
-                    }
-                    let mut child = Chromosome::new(parents[parent].clone());
-                    if gene == child.genes[alpha] && parent_costs[parent].is_finite() {
-                        child.cost = parent_costs[parent];
-                        child.evaluated = true;
-                    } else {
-                        child.genes[alpha] = gene;
-                    }
-                    population[row] = child;
-                    row += 1;
-                }
-            }
-
-            // Eqs. 26–27: N_mut genes, each of a row drawn uniformly among all but the `elitism`
-            // best (rows are still in rank order there), set to a uniform value in its bounds.
-            // A row may be drawn more than once.
-            if elite < n {
-                for _ in 0..n_mut {
-                    let i = rng.random_range(elite..n);
-                    let j = rng.random_range(0..n_var);
-                    let u: f64 = rng.random();
-                    population[i].genes[j] = (upper[j] - lower[j]) * u + lower[j];
-                    population[i].evaluated = false;
-                    population[i].cost = f64::INFINITY;
-                }
-            }
+            self.crossover(&mut population, n_var, rng);
+            self.mutate(&mut population, lower, upper, rng);
 
             // Only new or changed chromosomes cost evaluations.
             if evaluate_pending(&mut population, evaluator) == 0 && !evaluator.exhausted() {
@@ -334,5 +355,195 @@ impl Solver for Ga {
             }
         }
         SolverOutput { stop, candidates }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The operators on a hand-made population: 100 distinct rows uniform in the paper's bounds
+    //! (seeded), costed by `sum_j u_j^2` of the genes scaled to [0, 1].
+
+    use super::*;
+    use rand::SeedableRng;
+
+    const LOWER: [f64; 6] = [8.0, 20.0, 5.0, 5.0, -13.0, 225.0];
+    const UPPER: [f64; 6] = [20.0, 50.0, 20.0, 20.0, 13.0, 315.0];
+
+    fn cost(genes: &[f64]) -> f64 {
+        (0..6)
+            .map(|j| ((genes[j] - LOWER[j]) / (UPPER[j] - LOWER[j])).powi(2))
+            .sum()
+    }
+
+    /// Costs every row not evaluated (what `evaluate_pending` does, without an evaluator).
+    fn evaluate(population: &mut [Chromosome]) {
+        for row in population.iter_mut().filter(|row| !row.evaluated) {
+            row.cost = cost(&row.genes);
+            row.evaluated = true;
+        }
+    }
+
+    /// The hand-made population, evaluated and ranked best first.
+    fn ranked_population(rng: &mut ChaCha8Rng) -> Vec<Chromosome> {
+        let mut population: Vec<Chromosome> = (0..100)
+            .map(|_| {
+                let genes = (0..6)
+                    .map(|j| LOWER[j] + rng.random::<f64>() * (UPPER[j] - LOWER[j]))
+                    .collect();
+                Chromosome::new(genes)
+            })
+            .collect();
+        evaluate(&mut population);
+        population.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+        population
+    }
+
+    fn differing_genes(a: &Chromosome, b: &Chromosome) -> usize {
+        a.genes.iter().zip(&b.genes).filter(|(x, y)| x != y).count()
+    }
+
+    fn paper_ga() -> Ga {
+        Ga {
+            settings: GaSettings::default(),
+        }
+    }
+
+    #[test]
+    fn crossover_replaces_exactly_the_discarded_rows() {
+        // The paper's N = 100 and eta = 0.7: N_sel = round(70.0) = 70 rows kept (eq. 18), the
+        // other 30 replaced by children, each its parent with exactly one gene blended.
+        let mut rng = ChaCha8Rng::seed_from_u64(18);
+        let before = ranked_population(&mut rng);
+        let mut population = before.clone();
+        paper_ga().crossover(&mut population, 6, &mut rng);
+        for (old, new) in before[..70].iter().zip(&population[..70]) {
+            assert_eq!(old.genes, new.genes);
+            assert_eq!(old.cost, new.cost);
+            assert!(new.evaluated);
+        }
+        let replaced = (0..100)
+            .filter(|&i| differing_genes(&before[i], &population[i]) > 0)
+            .count();
+        assert_eq!(replaced, 30);
+        assert_eq!(population.iter().filter(|row| !row.evaluated).count(), 30);
+        for child in &population[70..] {
+            assert!(
+                before[..70]
+                    .iter()
+                    .any(|parent| differing_genes(parent, child) == 1),
+                "{:?} is no parent with one gene blended",
+                child.genes
+            );
+        }
+
+        // Generational replacement: every row but the one elite, 99.
+        let ga = Ga {
+            settings: GaSettings {
+                replacement: Replacement::Generational,
+                ..GaSettings::default()
+            },
+        };
+        let mut population = before.clone();
+        ga.crossover(&mut population, 6, &mut rng);
+        assert_eq!(before[0].genes, population[0].genes);
+        let replaced = (0..100)
+            .filter(|&i| differing_genes(&before[i], &population[i]) > 0)
+            .count();
+        assert_eq!(replaced, 99);
+    }
+
+    #[test]
+    fn mutation_sets_exactly_n_mut_genes_outside_the_elite() {
+        // Eq. 26: N_mut = round(0.6 * 100) = 60 genes (the paper's rule); Haupt & Haupt's
+        // ceil(0.6 * 99 * 6) = ceil(356.4) = 357. Each draw: a row of 1..100 (row 0 is the
+        // elite), a gene, and eq. 27's uniform value; replayed here from a copy of the stream.
+        for (rule, n_mut) in [(MutationRule::Paper, 60), (MutationRule::Haupt, 357)] {
+            let ga = Ga {
+                settings: GaSettings {
+                    mutation_rule: rule,
+                    ..GaSettings::default()
+                },
+            };
+            assert_eq!(ga.settings.mutated_genes(6), n_mut);
+            let mut rng = ChaCha8Rng::seed_from_u64(26);
+            let before = ranked_population(&mut rng);
+            let mut expected = before.clone();
+            let mut replay = rng.clone();
+            let mut drawn = std::collections::BTreeSet::new();
+            for _ in 0..n_mut {
+                let i = replay.random_range(1..100);
+                let j = replay.random_range(0..6);
+                let u: f64 = replay.random();
+                expected[i].genes[j] = (UPPER[j] - LOWER[j]) * u + LOWER[j];
+                drawn.insert((i, j));
+            }
+            let mut population = before.clone();
+            ga.mutate(&mut population, &LOWER, &UPPER, &mut rng);
+            // Exactly n_mut draws: both streams are at the same place afterwards.
+            assert_eq!(rng.random::<u64>(), replay.random::<u64>());
+            let changed: std::collections::BTreeSet<(usize, usize)> = (0..100)
+                .flat_map(|i| (0..6).map(move |j| (i, j)))
+                .filter(|&(i, j)| population[i].genes[j] != before[i].genes[j])
+                .collect();
+            assert_eq!(changed, drawn, "{rule:?}");
+            assert!(changed.iter().all(|&(i, _)| i >= 1));
+            for (row, want) in population.iter().zip(&expected) {
+                assert_eq!(row.genes, want.genes);
+            }
+            let rows: std::collections::BTreeSet<usize> = drawn.iter().map(|&(i, _)| i).collect();
+            assert_eq!(
+                population.iter().filter(|row| !row.evaluated).count(),
+                rows.len()
+            );
+        }
+    }
+
+    /// Runs `generations` of `ga` on the hand-made population (rank, crossover, mutation,
+    /// evaluation, as `solve` does); calls `check(best before, population after)` each time.
+    fn run_generations(
+        ga: &Ga,
+        generations: usize,
+        mut check: impl FnMut(&Chromosome, &[Chromosome]),
+    ) {
+        let mut rng = ChaCha8Rng::seed_from_u64(27);
+        let mut population = ranked_population(&mut rng);
+        for _ in 0..generations {
+            population.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+            let best = population[0].clone();
+            ga.crossover(&mut population, 6, &mut rng);
+            ga.mutate(&mut population, &LOWER, &UPPER, &mut rng);
+            evaluate(&mut population);
+            check(&best, &population);
+        }
+    }
+
+    #[test]
+    fn the_elite_row_is_carried_unchanged_every_generation() {
+        let mut best_so_far = f64::INFINITY;
+        run_generations(&paper_ga(), 300, |best, population| {
+            assert_eq!(population[0].genes, best.genes);
+            assert_eq!(population[0].cost, best.cost);
+            let min = population
+                .iter()
+                .map(|row| row.cost)
+                .fold(f64::INFINITY, f64::min);
+            assert!(min <= best.cost && min <= best_so_far);
+            best_so_far = min;
+        });
+        // Without elitism the best row is mutated (60 of 600 genes a generation): the check
+        // above can fail.
+        let ga = Ga {
+            settings: GaSettings {
+                elitism: 0,
+                ..GaSettings::default()
+            },
+        };
+        let mut best_changed = 0;
+        run_generations(&ga, 300, |best, population| {
+            if population[0].genes != best.genes {
+                best_changed += 1;
+            }
+        });
+        assert!(best_changed > 0);
     }
 }
