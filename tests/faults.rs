@@ -116,6 +116,18 @@ fn finished_runs(folder: &Path) -> Vec<usize> {
     }
 }
 
+/// `finished` of the folder's `provenance.toml`, if it exists.
+fn finished(folder: &Path) -> Option<String> {
+    let text = fs::read_to_string(folder.join("provenance.toml")).ok()?;
+    let table: toml::Table = toml::from_str(&text).expect("provenance.toml parses");
+    Some(
+        table["finished"]
+            .as_str()
+            .expect("finished is a string")
+            .to_string(),
+    )
+}
+
 fn setup() -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     fs::write(dir.path().join("m.toml"), MANIFEST).unwrap();
@@ -141,6 +153,8 @@ fn twenty_random_kills_lose_and_double_nothing() {
     let folder = dir.path().join("killed");
     let mut done: BTreeSet<usize> = BTreeSet::new();
     let mut mid_run = 0;
+    // Kills that left `provenance.toml` saying `finished = ""` (before its final write).
+    let mut unfinished = 0;
     for kill in 0..20 {
         let mut child = Command::new(env!("CARGO_BIN_EXE_steerbench"))
             .args([
@@ -174,6 +188,9 @@ fn twenty_random_kills_lose_and_double_nothing() {
             done.difference(&now).collect::<Vec<_>>()
         );
         done = now;
+        if finished(&folder).is_some_and(|f| f.is_empty()) {
+            unfinished += 1;
+        }
     }
     assert!(
         mid_run >= 5,
@@ -187,6 +204,13 @@ fn twenty_random_kills_lose_and_double_nothing() {
     assert_eq!(runs, (0..PLAN_RUNS).collect::<Vec<_>>(), "lost or doubled");
     assert_eq!(results(&whole), results(&folder));
     assert!(!folder.join(".runs").exists());
+    // The resume fills the `finished` a kill left empty.
+    assert!(unfinished >= 1, "no kill left finished = \"\"");
+    let stamp = finished(&folder).expect("provenance.toml");
+    assert!(
+        stamp.len() == 20 && stamp.ends_with('Z') && stamp.starts_with("20"),
+        "finished = {stamp:?}"
+    );
     let names: Vec<String> = fs::read_dir(&folder)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
