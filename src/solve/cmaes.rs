@@ -26,7 +26,18 @@
 //! `(1 - c_1 - c_mu) / (c_mu n)` and to `1 + 2 mu_eff^- / (mu_eff + 2)` (pycma's
 //! `finalize_negative_weights`). `B` and `D` are recomputed (nalgebra's symmetric
 //! eigendecomposition) once `lambda / ((c_1 + c_mu) n 10)` evaluations have passed since the
-//! last one (the tutorial's lazy update).
+//! last one (the tutorial's lazy update, its §B.2 and Matlab code; pycma's
+//! `GaussFullSampler.update_now` with `lazy_update_gap = 1 / (c_1 + c_mu) / n / 10`
+//! generations, the same gap). The gap is below one generation for small `n` (at `n = 6`,
+//! `lambda = 9`: `c_1 + c_mu = 0.078`, 0.21 generations; larger `lambda` only shortens it in
+//! generations), so here, as in pycma, `C` is decomposed every generation; a longer gap would
+//! save time only by changing the search, and is not offered.
+//!
+//! Cost: a generation allocates nothing (the population, the sorted steps and the ranking live
+//! in the [`Descent`]; the vector operations run on slices, doing nalgebra's operations in its
+//! order), and for `n <= 8` the eigendecomposition runs on fixed-size matrices; both give the
+//! same results to the bit as the dynamically sized nalgebra calls they replace (unit tests
+//! below).
 //!
 //! A descent ends on pycma's termination criteria (defaults): `maxiter = 100 + 150 (n + 3)^2 /
 //! sqrt(lambda)`, `tolfun = 1e-11` (this and the recent best values' ranges), `tolfunhist =
