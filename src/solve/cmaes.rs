@@ -26,7 +26,8 @@
 //! `(1 - c_1 - c_mu) / (c_mu n)` and to `1 + 2 mu_eff^- / (mu_eff + 2)` (pycma's
 //! `finalize_negative_weights`). `B` and `D` are recomputed (nalgebra's symmetric
 //! eigendecomposition) once `lambda / ((c_1 + c_mu) n 10)` evaluations have passed since the
-//! last one (the tutorial's lazy update, its §B.2 and Matlab code; pycma's
+//! last one (the tutorial's lazy update, its `purecmaes.m`: `counteval - eigeneval >
+//! lambda/(c1+cmu)/N/10`; pycma's
 //! `GaussFullSampler.update_now` with `lazy_update_gap = 1 / (c_1 + c_mu) / n / 10`
 //! generations, the same gap). The gap is below one generation for small `n` (at `n = 6`,
 //! `lambda = 9`: `c_1 + c_mu = 0.078`, 0.21 generations; larger `lambda` only shortens it in
