@@ -27,11 +27,11 @@
 //! `finalize_negative_weights`). `B` and `D` are recomputed (nalgebra's symmetric
 //! eigendecomposition) once `lambda / ((c_1 + c_mu) n 10)` evaluations have passed since the
 //! last one (the tutorial's lazy update, its `purecmaes.m`: `counteval - eigeneval >
-//! lambda/(c1+cmu)/N/10`; pycma's
-//! `GaussFullSampler.update_now` with `lazy_update_gap = 1 / (c_1 + c_mu) / n / 10`
-//! generations, the same gap). The gap is below one generation for small `n` (at `n = 6`,
-//! `lambda = 9`: `c_1 + c_mu = 0.078`, 0.21 generations; larger `lambda` only shortens it in
-//! generations), so here, as in pycma, `C` is decomposed every generation; a longer gap would
+//! lambda/(c1+cmu)/N/10`; pycma's `GaussFullSampler.update_now` with `lazy_update_gap =
+//! 1 / (c_1 + c_mu) / n / 10` generations, the same gap). The gap is below one generation for
+//! small `n` (at `n = 6`, `lambda = 9`: `c_1 + c_mu = 0.079`, 0.21 generations; a larger
+//! `lambda` raises `c_mu` and shortens it), so here, as in pycma, `C` is decomposed every
+//! generation; a longer gap would
 //! save time only by changing the search, and is not offered.
 //!
 //! Cost: a generation allocates nothing (the population, the sorted steps and the ranking live
