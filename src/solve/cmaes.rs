@@ -31,8 +31,7 @@
 //! 1 / (c_1 + c_mu) / n / 10` generations, the same gap). The gap is below one generation for
 //! small `n` (at `n = 6`, `lambda = 9`: `c_1 + c_mu = 0.079`, 0.21 generations; a larger
 //! `lambda` raises `c_mu` and shortens it), so here, as in pycma, `C` is decomposed every
-//! generation; a longer gap would
-//! save time only by changing the search, and is not offered.
+//! generation; a longer gap would save time only by changing the search, and is not offered.
 //!
 //! Cost: a generation allocates nothing (the population, the sorted steps and the ranking live
 //! in the [`Descent`]; the vector operations run on slices, doing nalgebra's operations in its
