@@ -215,6 +215,37 @@ fn a_swept_run_through_shards_resume_and_merge_equals_unswept_reruns_of_each_val
         assert!(!beaten, "({e}, {m}) is dominated");
     }
 
+    // The designer's chart: per floor, the least best error of sweep.csv over configurations and
+    // solvers (printed to four significant digits).
+    let chart = summary
+        .split("## Best error for a vehicle")
+        .nth(1)
+        .unwrap()
+        .split("## Pareto front")
+        .next()
+        .unwrap();
+    for floor in ["0", "30"] {
+        let least = table
+            .iter()
+            .filter(|r| value(r, column) == floor)
+            .filter_map(|r| value(r, "best_err_deg").parse::<f64>().ok())
+            .fold(f64::INFINITY, f64::min);
+        let line = chart
+            .lines()
+            .find(|l| l.starts_with(&format!("| {floor} |")))
+            .unwrap_or_else(|| panic!("no row for floor {floor} in {chart}"));
+        let printed: f64 = line
+            .split('|')
+            .nth(2)
+            .unwrap()
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!((printed - least).abs() <= 5e-4 * least, "{line} vs {least}");
+    }
+
     // The main report never pools sweep points: each point's rows of stats.csv and
     // comparisons.csv equal those of the unswept rerun at that value (with the sweep column
     // appended), so the tests and rankings are over one problem each.

@@ -218,10 +218,12 @@ pub fn write(results: &Results) -> Result<Vec<PathBuf>, String> {
         .expect("writing to a String");
     }
 
+    md.push_str(&best_by_point(&rows, &names));
+
     let figures_dir = results.dir.join("figures");
     std::fs::create_dir_all(&figures_dir).map_err(|e| format!("{}: {e}", figures_dir.display()))?;
     for (f, name) in names.iter().enumerate() {
-        let svg = figures::sweep::field_figure(&field_series(&rows, f), name)?;
+        let svg = figures::sweep::field_figure(&field_series(&rows, &names, f), name)?;
         put(format!("figures/sweep-{}.svg", name.replace('.', "-")), svg)?;
     }
     if names.iter().any(|n| n == "objective.min_transmission_deg") {
@@ -288,10 +290,79 @@ pub fn write(results: &Results) -> Result<Vec<PathBuf>, String> {
     Ok(written)
 }
 
+/// The designer's chart: for every sweep point, the least error of any `ok` run over all
+/// configurations and solvers, with the configuration and solver that reach it. Two swept fields
+/// give a matrix (first field down, second across).
+fn best_by_point(rows: &[Row], names: &[String]) -> String {
+    let mut points: Vec<&Vec<f64>> = Vec::new();
+    for row in rows {
+        if !points.contains(&&row.point) {
+            points.push(&row.point);
+        }
+    }
+    let best_at = |point: &[f64]| -> Option<(&Row, &SweptRun)> {
+        rows.iter()
+            .filter(|r| r.point == point)
+            .filter_map(|r| r.best().map(|b| (r, b)))
+            .min_by(|a, b| a.1.error_deg.total_cmp(&b.1.error_deg))
+    };
+    let cell = |point: &[f64]| {
+        best_at(point).map_or("– (no ok run)".to_string(), |(row, b)| {
+            let (t1, t2, t3) = row.configuration;
+            format!("{} ({t1},{t2},{t3}) {}", sig(b.error_deg, 4), row.solver)
+        })
+    };
+    let mut md = String::from(
+        "\n## Best error for a vehicle\n\nThe least max error (deg) of any `ok` design at each \
+         sweep point, over every configuration and solver, with the configuration and solver \
+         that reach it.\n\n",
+    );
+    if names.len() == 2 {
+        let mut across: Vec<f64> = Vec::new();
+        let mut down: Vec<f64> = Vec::new();
+        for p in &points {
+            if !down.contains(&p[0]) {
+                down.push(p[0]);
+            }
+            if !across.contains(&p[1]) {
+                across.push(p[1]);
+            }
+        }
+        let header: Vec<String> = across
+            .iter()
+            .map(|v| format!("`{}` = {v}", names[1]))
+            .collect();
+        writeln!(md, "| `{}` | {} |", names[0], header.join(" | ")).expect("writing to a String");
+        writeln!(md, "|---|{}", "---|".repeat(across.len())).expect("writing to a String");
+        for d in &down {
+            let cells: Vec<String> = across.iter().map(|a| cell(&[*d, *a])).collect();
+            writeln!(md, "| {d} | {} |", cells.join(" | ")).expect("writing to a String");
+        }
+    } else {
+        let header: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+        writeln!(
+            md,
+            "| {} | best error (deg), configuration, solver |",
+            header.join(" | ")
+        )
+        .expect("writing to a String");
+        writeln!(md, "|{}---|", "---|".repeat(names.len())).expect("writing to a String");
+        for p in &points {
+            let values: Vec<String> = p.iter().map(f64::to_string).collect();
+            writeln!(md, "| {} | {} |", values.join(" | "), cell(p)).expect("writing to a String");
+        }
+    }
+    md
+}
+
 /// The series of the figure of swept field `f`: one per configuration and solver (and value of
 /// the other field, if any), each `(swept value, best error, median error)` over the sweep
 /// points with an `ok` run.
-fn field_series(rows: &[Row], f: usize) -> Vec<(String, Vec<figures::sweep::SweepPoint>)> {
+fn field_series(
+    rows: &[Row],
+    names: &[String],
+    f: usize,
+) -> Vec<(String, Vec<figures::sweep::SweepPoint>)> {
     let mut series: Vec<(String, Vec<figures::sweep::SweepPoint>)> = Vec::new();
     for row in rows {
         let (t1, t2, t3) = row.configuration;
@@ -300,7 +371,10 @@ fn field_series(rows: &[Row], f: usize) -> Vec<(String, Vec<figures::sweep::Swee
             .iter()
             .enumerate()
             .filter(|(i, _)| *i != f)
-            .map(|(_, v)| v.to_string())
+            .map(|(i, v)| {
+                let field = names[i].rsplit('.').next().unwrap_or(&names[i]);
+                format!("{field} = {v}")
+            })
             .collect();
         let label = format!("({t1},{t2},{t3}) {} {}", row.solver, others.join(" "))
             .trim_end()
