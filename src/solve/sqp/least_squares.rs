@@ -22,6 +22,18 @@ use super::qp::StepData;
 use super::{Refinement, Sqp, SqpObjective};
 use crate::solve::{Evaluator, FreeLinearization, Problem};
 
+/// How a least-squares step may be computed (the agreement tests and the bench compare them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepMethod {
+    /// The closed form when it is the QP's solution, else the QP by constraint generation (what
+    /// the solver uses).
+    Fastest,
+    /// The QP by constraint generation (`qp.rs`), never the closed form.
+    Qp,
+    /// One QP with every constraint row that can bind (the reference).
+    QpEveryRow,
+}
+
 /// How a least-squares step was computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepPath {
@@ -39,20 +51,28 @@ struct Quadratic {
 
 impl Sqp {
     /// The least-squares step `u` (scaled) at `z` and how it was computed, or `None` when the QP
-    /// fails. `closed_form` allows the closed-form path of the module docs (the QP is solved
-    /// otherwise); public for the agreement test and the bench.
+    /// fails. `method` says which paths are allowed; public for the agreement tests and the
+    /// bench.
     pub fn least_squares_step(
         &self,
         problem: &Problem,
         z: &[f64],
         lin: &FreeLinearization,
         radius: f64,
-        closed_form: bool,
+        method: StepMethod,
     ) -> Option<(Vec<f64>, StepPath)> {
         let data = self.step_data(problem, z, lin, radius);
         let model = self.quadratic(problem, lin);
-        if closed_form && let Some(u) = closed_form_step(&model, &data) {
-            return Some((u, StepPath::ClosedForm));
+        // The rows the box optimum violates start the QP's working set (they are the ones the
+        // constraints make bind); when there are none, the box optimum is the QP's solution.
+        let mut initial = Vec::new();
+        if method != StepMethod::QpEveryRow
+            && let Some((u, inside)) = box_step(&model, &data)
+        {
+            initial = violated_rows(&data, &u);
+            if method == StepMethod::Fastest && inside && initial.is_empty() {
+                return Some((u.iter().copied().collect(), StepPath::ClosedForm));
+            }
         }
         let n = z.len();
         let nv = n + 1;
@@ -60,7 +80,7 @@ impl Sqp {
         p.view_mut((0, 0), (n, n)).copy_from(&model.h);
         let mut q: Vec<f64> = model.g.iter().copied().collect();
         q.push(self.settings.slack_penalty);
-        let v = self.solve_qp(&data, &p, &q, &[])?;
+        let v = self.solve_qp(&data, &p, &q, &[], &initial, method == StepMethod::QpEveryRow)?;
         Some((v[..n].to_vec(), StepPath::Qp))
     }
 
@@ -121,7 +141,7 @@ impl Sqp {
             value,
             lin,
             |z, lin, radius, merit| {
-                let (u, _) = self.least_squares_step(problem, z, lin, radius, true)?;
+                let (u, _) = self.least_squares_step(problem, z, lin, radius, StepMethod::Fastest)?;
                 let d = DVector::from_iterator(
                     u.len(),
                     u.iter().zip(Self::ranges(problem)).map(|(u, s)| u * s),
@@ -138,14 +158,29 @@ impl Sqp {
     }
 }
 
-/// The closed-form solution of the least-squares QP (module docs), or `None` when its checks fail.
+/// The rows of `data` that the step `u` (with `sigma = 0`) violates, the most violated first.
+fn violated_rows(data: &StepData, u: &DVector<f64>) -> Vec<usize> {
+    let mut violated: Vec<(f64, usize)> = (0..data.rows.nrows())
+        .map(|r| {
+            let lhs: f64 = (0..u.len()).map(|j| data.rows[(r, j)] * u[j]).sum();
+            ((lhs - data.rhs[r]) / (1.0 + data.rhs[r].abs()), r)
+        })
+        .filter(|&(e, _)| e > 0.0)
+        .collect();
+    violated.sort_by(|a, b| b.0.total_cmp(&a.0));
+    violated.into_iter().map(|(_, r)| r).collect()
+}
+
+/// The minimum of the least-squares model over the box alone (module docs), with whether every
+/// component not held at a bound lies strictly inside it; `None` when the active-set method
+/// does not end (or a Cholesky solve fails).
 ///
 /// The primal active-set method for the box (Nocedal & Wright, Numerical Optimization, 2nd ed.,
 /// Algorithm 16.3) from `u = 0`, which is in the box: solve for the free components with the held
 /// ones fixed, move towards that point until a bound blocks (and hold it), and when the point is
 /// reached release a held component whose multiplier has the wrong sign, until none has.
 /// Hand-written: a few lines on a 6 x 6 system; no maintained crate offers a dense box QP.
-fn closed_form_step(model: &Quadratic, data: &StepData) -> Option<Vec<f64>> {
+fn box_step(model: &Quadratic, data: &StepData) -> Option<(DVector<f64>, bool)> {
     let n = model.g.len();
     let mut u = DVector::<f64>::zeros(n);
     let mut held: Vec<bool> = (0..n)
@@ -189,10 +224,7 @@ fn closed_form_step(model: &Quadratic, data: &StepData) -> Option<Vec<f64>> {
                 None => {
                     let inside =
                         (0..n).all(|i| held[i] || (data.lower[i] < u[i] && u[i] < data.upper[i]));
-                    let feasible = (0..data.rows.nrows()).all(|r| {
-                        (0..n).map(|j| data.rows[(r, j)] * u[j]).sum::<f64>() <= data.rhs[r]
-                    });
-                    return (inside && feasible).then(|| u.iter().copied().collect());
+                    return Some((u, inside));
                 }
             }
             continue;

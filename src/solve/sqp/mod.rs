@@ -88,6 +88,24 @@
 //! `P`), and set-up (`DefaultSolver::new`, including the AMD ordering and the symbolic
 //! factorization) is at most 16 % of the QPs' instructions.
 //!
+//! # Constraint generation
+//!
+//! Most constraint rows do not bind at a step's solution (hundreds of rows under a transmission
+//! floor, `turns = "both"`: three assembly and four transmission rows per precision point), and
+//! clarabel's cost per QP grows with its rows (measured: about 45 us plus 2.3 us per row, 11–12
+//! interior-point iterations). So `qp.rs` solves each step's QP by constraint generation: a QP
+//! with a working subset `W` of the rows is a relaxation of the QP with all of them (a larger
+//! feasible set, the same objective), so when its solution `v_W` meets every row left out
+//! (within `ROW_TOLERANCE`, of the order of clarabel's own feasibility tolerance) it is feasible
+//! for the full QP and no worse than its optimum: it is the full QP's solution. Otherwise the
+//! rows it violates most join `W` and clarabel solves again; rows only join, so this ends after
+//! finitely many solves. `W` starts from the rows the box optimum (the closed-form step of
+//! `least_squares.rs`) violates, the most violated first, or from the rows the current point
+//! violates most (minimax); at most `ROWS_ADDED = 10` rows join per solve. On one `sqp` run of
+//! `transmission` (1, -1, -1) at a budget of 2e4 the QPs went from 100 rows on average (all rows
+//! that can bind) to 25, with 1.5 clarabel solves per step, and the run from 2.1 s to 1.0 s of
+//! CPU (minimum of two); tested against the one-QP reference (every row) on random steps.
+//!
 //! # Files
 //!
 //! `qp.rs` assembles and solves the QP of one step (bounds, trust region, constraint rows and any
@@ -100,7 +118,7 @@ mod minimax;
 mod qp;
 mod trust_region;
 
-pub use least_squares::StepPath;
+pub use least_squares::{StepMethod, StepPath};
 
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;

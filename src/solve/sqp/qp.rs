@@ -21,6 +21,15 @@ pub(super) struct StepData {
     pub(super) rhs: Vec<f64>,
 }
 
+/// A dropped row counts as violated at a generated QP's solution when its left-hand side exceeds
+/// the right-hand side `b` by more than this times `1 + |b|` (clarabel's feasibility tolerance,
+/// `tol_feas = 1e-8`, is of the same order; the rows are dimensionless).
+pub(super) const ROW_TOLERANCE: f64 = 1e-9;
+
+/// At most this many of the most violated rows join the working set per solve (measured: the
+/// module docs, "Constraint generation").
+const ROWS_ADDED: usize = 10;
+
 impl Sqp {
     /// Bounds of `u` and the normalized, targeted constraint rows at `z`.
     pub(super) fn step_data(
@@ -76,27 +85,13 @@ impl Sqp {
         }
     }
 
-    /// Solves `min 1/2 v' P v + q' v` subject to the bound rows on `u`, `extra` rows
-    /// `E v <= e` and the constraint rows with the slack, where `v = (u, extra variables..., sigma)`
-    /// with `sigma` the last variable. Returns `v`, or `None` when clarabel does not solve it.
-    pub(super) fn solve_qp(
-        &self,
-        data: &StepData,
-        p_upper: &DMatrix<f64>,
-        q: &[f64],
-        extra: &[(Vec<f64>, f64)],
-    ) -> Option<Vec<f64>> {
-        let nv = q.len();
+    /// The constraint rows that some step inside the box can violate (a row that none can is
+    /// redundant: leaving it out changes nothing but the size of the QP; most rows once the
+    /// region is small).
+    pub(super) fn rows_that_can_bind(data: &StepData) -> Vec<usize> {
         let n = data.lower.len();
-        let sigma = nv - 1;
-        // The rows of `A v <= b` in order: the bounds (`u_i <= upper_i`, `-u_i <= -lower_i`),
-        // the extra rows, the constraint rows that can bind, and `-sigma <= 0`. `A` is written
-        // densely (at most a few hundred entries) and read column by column into the CSC
-        // arrays, already in CSC order: no triplet sort.
-        let kept: Vec<usize> = (0..data.rows.nrows())
+        (0..data.rows.nrows())
             .filter(|&i| {
-                // A row that no step inside the box can violate is redundant: leaving it out
-                // changes nothing but the size of the QP (most rows, once the region is small).
                 let worst: f64 = (0..n)
                     .map(|j| {
                         let a = data.rows[(i, j)];
@@ -105,7 +100,86 @@ impl Sqp {
                     .sum();
                 worst > data.rhs[i]
             })
-            .collect();
+            .collect()
+    }
+
+    /// Solves `min 1/2 v' P v + q' v` subject to the bound rows on `u`, `extra` rows
+    /// `E v <= e` and the constraint rows with the slack, where `v = (u, extra variables..., sigma)`
+    /// with `sigma` the last variable. Returns `v`, or `None` when clarabel does not solve it.
+    ///
+    /// By constraint generation (module docs, "Constraint generation"): clarabel solves the QP
+    /// with a working set of the constraint rows only, starting from the first [`ROWS_ADDED`] of
+    /// `initial` (rows the caller expects to bind, the most violated first) or, when that is
+    /// empty, the [`ROWS_ADDED`] rows `u = 0` violates most; after each solve the (at most
+    /// [`ROWS_ADDED`]) rows violated most at its solution, by more than [`ROW_TOLERANCE`], join
+    /// the set for another solve, until none is. With `every_row`, one QP with every row that
+    /// can bind (the reference the generated QP is tested against).
+    pub(super) fn solve_qp(
+        &self,
+        data: &StepData,
+        p_upper: &DMatrix<f64>,
+        q: &[f64],
+        extra: &[(Vec<f64>, f64)],
+        initial: &[usize],
+        every_row: bool,
+    ) -> Option<Vec<f64>> {
+        let n = data.lower.len();
+        let sigma = q.len() - 1;
+        let candidates = Self::rows_that_can_bind(data);
+        if every_row {
+            return self.solve_with_rows(data, p_upper, q, extra, &candidates);
+        }
+        let violation = |i: usize, v: &[f64]| {
+            let lhs: f64 = (0..n).map(|j| data.rows[(i, j)] * v[j]).sum::<f64>() - v[sigma];
+            (lhs - data.rhs[i]) / (1.0 + data.rhs[i].abs())
+        };
+        let mut in_set = vec![false; data.rows.nrows()];
+        let add = |in_set: &mut Vec<bool>, rows: &[usize], v: &[f64]| {
+            let mut worst: Vec<(f64, usize)> = rows
+                .iter()
+                .filter(|&&i| !in_set[i])
+                .map(|&i| (violation(i, v), i))
+                .filter(|&(e, _)| e > ROW_TOLERANCE)
+                .collect();
+            worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+            worst.truncate(ROWS_ADDED);
+            for &(_, i) in &worst {
+                in_set[i] = true;
+            }
+            !worst.is_empty()
+        };
+        if initial.is_empty() {
+            add(&mut in_set, &candidates, &vec![0.0; q.len()]);
+        } else {
+            for &i in initial.iter().take(ROWS_ADDED) {
+                in_set[i] = true;
+            }
+        }
+        loop {
+            let set: Vec<usize> = candidates.iter().copied().filter(|&i| in_set[i]).collect();
+            let v = self.solve_with_rows(data, p_upper, q, extra, &set)?;
+            if !add(&mut in_set, &candidates, &v) {
+                return Some(v);
+            }
+        }
+    }
+
+    /// One clarabel QP with the constraint rows `kept` (indices into `data.rows`).
+    fn solve_with_rows(
+        &self,
+        data: &StepData,
+        p_upper: &DMatrix<f64>,
+        q: &[f64],
+        extra: &[(Vec<f64>, f64)],
+        kept: &[usize],
+    ) -> Option<Vec<f64>> {
+        let nv = q.len();
+        let n = data.lower.len();
+        let sigma = nv - 1;
+        // The rows of `A v <= b` in order: the bounds (`u_i <= upper_i`, `-u_i <= -lower_i`),
+        // the extra rows, the constraint rows kept, and `-sigma <= 0`. `A` is written
+        // densely (at most a few hundred entries) and read column by column into the CSC
+        // arrays, already in CSC order: no triplet sort.
         let m = 2 * n + extra.len() + kept.len() + 1;
         let mut dense = DMatrix::zeros(m, nv);
         let mut b = Vec::with_capacity(m);
