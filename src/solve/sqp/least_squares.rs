@@ -80,7 +80,14 @@ impl Sqp {
         p.view_mut((0, 0), (n, n)).copy_from(&model.h);
         let mut q: Vec<f64> = model.g.iter().copied().collect();
         q.push(self.settings.slack_penalty);
-        let v = self.solve_qp(&data, &p, &q, &[], &initial, method == StepMethod::QpEveryRow)?;
+        let v = self.solve_qp(
+            &data,
+            &p,
+            &q,
+            &[],
+            &initial,
+            method == StepMethod::QpEveryRow,
+        )?;
         Some((v[..n].to_vec(), StepPath::Qp))
     }
 
@@ -141,7 +148,8 @@ impl Sqp {
             value,
             lin,
             |z, lin, radius, merit| {
-                let (u, _) = self.least_squares_step(problem, z, lin, radius, StepMethod::Fastest)?;
+                let (u, _) =
+                    self.least_squares_step(problem, z, lin, radius, StepMethod::Fastest)?;
                 let d = DVector::from_iterator(
                     u.len(),
                     u.iter().zip(Self::ranges(problem)).map(|(u, s)| u * s),

@@ -192,6 +192,13 @@ pub struct SqpSettings {
     /// The relative margin by which a local run must trail the best `F` to be abandoned
     /// (default 0.01; finite, `>= 0`).
     pub abandon_margin: f64,
+    /// A stalled step (`least_squares` only): once the trust region is smaller than this, a QP
+    /// step on the region's boundary whose predicted reduction is not positive ends the local
+    /// run as converged instead of shrinking the region down to `min_radius` (default 1e-3; in
+    /// `[0, initial_radius]`; 0 always shrinks). Such steps cost no evaluation but one QP each;
+    /// they come where the linearized constraints cannot be met with the margin inside the region
+    /// (a point a hair outside the transmission floor), and a smaller region does not change that.
+    pub stall_radius: f64,
 }
 
 impl Default for SqpSettings {
@@ -215,6 +222,7 @@ impl Default for SqpSettings {
             exchange_band: 0.5,
             abandon_radius: 1e-3,
             abandon_margin: 0.01,
+            stall_radius: 1e-3,
         }
     }
 }
@@ -295,6 +303,12 @@ impl SqpSettings {
             "abandon_radius",
             s.abandon_radius,
             s.abandon_radius >= 0.0 && s.abandon_radius <= s.initial_radius,
+            &format!("in [0, initial_radius = {}]", s.initial_radius),
+        )?;
+        check(
+            "stall_radius",
+            s.stall_radius,
+            s.stall_radius >= 0.0 && s.stall_radius <= s.initial_radius,
             &format!("in [0, initial_radius = {}]", s.initial_radius),
         )?;
         check(

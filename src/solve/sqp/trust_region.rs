@@ -11,7 +11,8 @@ impl Sqp {
     /// an accepted point (counting its evaluations). With `abandon`, the run stops early (not
     /// converged) once its region is smaller than `abandon_radius` while its merit is still above
     /// the evaluator's best `F` by more than `abandon_margin` (relative): it is settling into a
-    /// local optimum that cannot beat the best, and the budget is better spent on a restart.
+    /// local optimum that cannot beat the best, and the budget is better spent on a restart; and
+    /// a step that stalls below `stall_radius` (its settings doc) ends the run as converged.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn trust_region<S>(
         &self,
@@ -46,8 +47,11 @@ impl Sqp {
                 let step_norm = u.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
                 let on_boundary = step_norm >= 0.99 * radius;
                 if predicted <= settings.tolerance * merit.abs().max(f64::MIN_POSITIVE) {
-                    if !on_boundary {
-                        // The model is stationary inside the region.
+                    if !on_boundary
+                        || (abandon && predicted <= 0.0 && radius < settings.stall_radius)
+                    {
+                        // The model is stationary inside the region, or the step stalls (the
+                        // `stall_radius` setting).
                         converged = true;
                         break;
                     }
