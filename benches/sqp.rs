@@ -8,7 +8,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use steerbench::model::{Configuration, Objective, ObjectiveSettings, Vehicle};
-use steerbench::solve::sqp::{Sqp, SqpSettings, StepPath};
+use steerbench::solve::sqp::{Sqp, SqpSettings, StepMethod, StepPath};
 use steerbench::solve::{Evaluator, Problem, run};
 
 /// The paper's bounds (SPEC §1).
@@ -39,7 +39,7 @@ fn bench(c: &mut Criterion) {
     let lin = evaluator.linearize(&z);
     let radius = 0.05;
     let (_, path) = solver
-        .least_squares_step(&problem, &z, &lin, radius, true)
+        .least_squares_step(&problem, &z, &lin, radius, StepMethod::Fastest)
         .expect("a step");
     assert_eq!(
         path,
@@ -47,10 +47,12 @@ fn bench(c: &mut Criterion) {
         "the bench point's step is interior"
     );
     c.bench_function("sqp step, closed form", |b| {
-        b.iter(|| solver.least_squares_step(&problem, black_box(&z), &lin, radius, true))
+        b.iter(|| {
+            solver.least_squares_step(&problem, black_box(&z), &lin, radius, StepMethod::Fastest)
+        })
     });
     c.bench_function("sqp step, clarabel QP", |b| {
-        b.iter(|| solver.least_squares_step(&problem, black_box(&z), &lin, radius, false))
+        b.iter(|| solver.least_squares_step(&problem, black_box(&z), &lin, radius, StepMethod::Qp))
     });
     let mut group = c.benchmark_group("sqp run");
     group.sample_size(10);

@@ -402,7 +402,7 @@ fn minimax_over_both_turns_lowers_the_worse_direction() {
 #[test]
 fn closed_form_step_agrees_with_the_qp() {
     use nalgebra::{DMatrix, DVector};
-    use steerbench::solve::sqp::StepPath;
+    use steerbench::solve::sqp::{StepMethod, StepPath};
     let problem = paper_problem();
     let solver = sqp(SqpObjective::LeastSquares);
     let mu = solver.settings.regularization;
@@ -425,12 +425,12 @@ fn closed_form_step_agrees_with_the_qp() {
         let mut evaluator = Evaluator::new(&problem, 100);
         let lin = evaluator.linearize(&z);
         let Some((closed, StepPath::ClosedForm)) =
-            solver.least_squares_step(&problem, &z, &lin, radius, true)
+            solver.least_squares_step(&problem, &z, &lin, radius, StepMethod::Fastest)
         else {
             continue;
         };
         let (qp, path) = solver
-            .least_squares_step(&problem, &z, &lin, radius, false)
+            .least_squares_step(&problem, &z, &lin, radius, StepMethod::QpEveryRow)
             .expect("clarabel solves it");
         assert_eq!(path, StepPath::Qp);
         let js = DMatrix::from_fn(21, 6, |k, j| lin.linearization.jacobian[(k, j)] * ranges[j]);

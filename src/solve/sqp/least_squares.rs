@@ -44,9 +44,9 @@ pub enum StepPath {
 }
 
 /// The quadratic model `1/2 u' H u + g' u` of one least-squares step in the scaled step.
-struct Quadratic {
-    h: DMatrix<f64>,
-    g: DVector<f64>,
+pub(super) struct Quadratic {
+    pub(super) h: DMatrix<f64>,
+    pub(super) g: DVector<f64>,
 }
 
 impl Sqp {
@@ -92,7 +92,7 @@ impl Sqp {
     }
 
     /// `H` and `g` of the least-squares step at the linearization `lin`.
-    fn quadratic(&self, problem: &Problem, lin: &FreeLinearization) -> Quadratic {
+    pub(super) fn quadratic(&self, problem: &Problem, lin: &FreeLinearization) -> Quadratic {
         let n_p = problem.objective().precision_deg().len();
         let scaled = self.scaled_ackermann_jacobian(problem, lin);
         let residual = lin.linearization.residuals.rows(0, n_p);

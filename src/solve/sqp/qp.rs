@@ -263,3 +263,121 @@ fn csc_of(dense: &DMatrix<f64>, keep: impl Fn(usize, usize) -> bool) -> CscMatri
     }
     CscMatrix::new(m, n, colptr, rowval, nzval)
 }
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeMap;
+
+    use nalgebra::{DMatrix, DVector};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::super::{Sqp, SqpSettings};
+    use crate::model::{Configuration, Objective, ObjectiveSettings, Turns, Vehicle};
+    use crate::solve::{Evaluator, Problem};
+
+    /// `experiments/transmission.toml`'s problem in configuration (1, -1, -1): both turns, the
+    /// 35-degree floor at all four joints, `e = 0` (287 constraint rows).
+    fn transmission_problem() -> Problem {
+        let settings = ObjectiveSettings {
+            turns: Turns::Both,
+            min_transmission_deg: Some(35.0),
+            ..ObjectiveSettings::default()
+        };
+        let configuration = Configuration::new([1, -1, -1]).expect("signs");
+        let objective = Objective::new(Vehicle::default(), &settings, configuration);
+        Problem::new(
+            objective,
+            &[8.0, 20.0, 5.0, 5.0, -13.0, 225.0],
+            &[20.0, 50.0, 20.0, 20.0, 13.0, 315.0],
+            &BTreeMap::from([(4, 0.0)]),
+        )
+    }
+
+    /// Constraint generation returns the QP's solution: on seeded random points (half of them
+    /// refined points, where the floor rows bind) and radii, the generated solution meets every
+    /// row within 1e-8, its slack agrees with that of one clarabel QP with every row within 1e-8
+    /// and its objective `1/2 u' H u + g' u + rho_s sigma` within clarabel's gap tolerance (1e-8
+    /// relative, so 1e-7 here, plus the price of an unused slack's 1e-10); and the steps agree as far as the objective's curvature pins them (the model is
+    /// nearly flat along some directions, `mu = 1e-10`, where two solutions of equal objective
+    /// may differ).
+    #[test]
+    fn generated_qp_agrees_with_the_qp_of_every_row() {
+        let problem = transmission_problem();
+        let solver = Sqp {
+            settings: SqpSettings::default(),
+        };
+        let mut generator = ChaCha8Rng::seed_from_u64(5);
+        let mut compared = 0;
+        let mut binding = 0;
+        for trial in 0..60 {
+            let mut z = problem.random_point(&mut generator);
+            if trial % 2 == 1 {
+                let mut evaluator = Evaluator::new(&problem, 400);
+                z = solver.refine(&mut evaluator, &z).z;
+            }
+            let radius = [0.3, 0.1, 0.01, 1e-3][trial % 4];
+            let mut evaluator = Evaluator::new(&problem, 100);
+            let lin = evaluator.linearize(&z);
+            let data = solver.step_data(&problem, &z, &lin, radius);
+            let model = solver.quadratic(&problem, &lin);
+            let n = z.len();
+            let mut p = DMatrix::zeros(n + 1, n + 1);
+            p.view_mut((0, 0), (n, n)).copy_from(&model.h);
+            let mut q: Vec<f64> = model.g.iter().copied().collect();
+            q.push(solver.settings.slack_penalty);
+            let reference = solver
+                .solve_qp(&data, &p, &q, &[], &[], true)
+                .expect("clarabel solves it");
+            let generated = solver
+                .solve_qp(&data, &p, &q, &[], &[], false)
+                .expect("clarabel solves it");
+            // The objective with the slack clamped at zero (clarabel leaves an unused slack about
+            // 1e-11 either side of it, far inside its feasibility tolerance 1e-8).
+            let price = solver.settings.slack_penalty;
+            let objective = |v: &[f64]| {
+                let u = DVector::from_column_slice(&v[..n]);
+                0.5 * u.dot(&(&model.h * &u)) + model.g.dot(&u) + price * v[n].max(0.0)
+            };
+            let (s_ref, s_gen) = (reference[n].max(0.0), generated[n].max(0.0));
+            assert!(
+                (s_ref - s_gen).abs() <= 1e-8 * (1.0 + s_ref),
+                "trial {trial}: slack {s_gen:e} (generated) vs {s_ref:e} (every row)"
+            );
+            let (f_ref, f_gen) = (objective(&reference), objective(&generated));
+            let tolerance = 1e-7 * (1.0 + f_ref.abs()) + price * 1e-10;
+            assert!(
+                (f_ref - f_gen).abs() <= tolerance,
+                "trial {trial}: objective {f_gen:e} (generated) vs {f_ref:e} (every row)"
+            );
+            let sigma = generated[n];
+            for r in 0..data.rows.nrows() {
+                let lhs: f64 = (0..n).map(|j| data.rows[(r, j)] * generated[j]).sum();
+                assert!(
+                    lhs - sigma <= data.rhs[r] + 1e-8 * (1.0 + data.rhs[r].abs()),
+                    "trial {trial}: row {r} violated"
+                );
+            }
+            // Curvature: the model is convex with Hessian H, so f(v) - f(v*) >= 1/2 du' H du for
+            // the feasible generated v and the optimum v* (with the slack's share).
+            let dv =
+                DVector::from_iterator(n + 1, generated.iter().zip(&reference).map(|(a, b)| a - b));
+            assert!(
+                0.5 * dv.dot(&(&p * &dv)) <= (f_gen - f_ref).abs() + 1e-7 * (1.0 + f_ref.abs()),
+                "trial {trial}: steps {generated:?} vs {reference:?}"
+            );
+            let active = (0..data.rows.nrows())
+                .filter(|&r| {
+                    let lhs: f64 = (0..n).map(|j| data.rows[(r, j)] * reference[j]).sum();
+                    lhs - reference[n] >= data.rhs[r] - 1e-6
+                })
+                .count();
+            if active > 0 {
+                binding += 1;
+            }
+            compared += 1;
+        }
+        assert_eq!(compared, 60);
+        assert!(binding >= 10, "only {binding} steps with a binding row");
+    }
+}
