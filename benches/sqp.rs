@@ -1,5 +1,7 @@
 //! One least-squares refinement step (the closed-form path and the clarabel QP path) and a whole
-//! 1e5-evaluation `sqp` run on the paper's problem, configuration (-1, -1, -1).
+//! 1e5-evaluation `sqp` run on the paper's problem, configuration (-1, -1, -1); and one step
+//! under the transmission floor of `experiments/transmission.toml`, configuration (1, -1, -1),
+//! where the floor rows bind (the QP by constraint generation and the one QP with every row).
 
 use std::collections::BTreeMap;
 use std::hint::black_box;
@@ -7,7 +9,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use steerbench::model::{Configuration, Objective, ObjectiveSettings, Vehicle};
+use steerbench::model::{Configuration, Objective, ObjectiveSettings, Turns, Vehicle};
 use steerbench::solve::sqp::{Sqp, SqpSettings, StepMethod, StepPath};
 use steerbench::solve::{Evaluator, Problem, run};
 
@@ -22,6 +24,18 @@ fn paper_problem() -> Problem {
         Configuration::PAPER,
     );
     Problem::new(objective, &LOWER, &UPPER, &BTreeMap::new())
+}
+
+/// `experiments/transmission.toml`'s problem, configuration (1, -1, -1).
+fn transmission_problem() -> Problem {
+    let settings = ObjectiveSettings {
+        turns: Turns::Both,
+        min_transmission_deg: Some(35.0),
+        ..ObjectiveSettings::default()
+    };
+    let configuration = Configuration::new([1, -1, -1]).expect("signs");
+    let objective = Objective::new(Vehicle::default(), &settings, configuration);
+    Problem::new(objective, &LOWER, &UPPER, &BTreeMap::from([(4, 0.0)]))
 }
 
 fn bench(c: &mut Criterion) {
@@ -53,6 +67,41 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("sqp step, clarabel QP", |b| {
         b.iter(|| solver.least_squares_step(&problem, black_box(&z), &lin, radius, StepMethod::Qp))
+    });
+    // Under the floor: a point a short local run reaches from a seeded random start, where the
+    // step's QP has binding floor rows.
+    let floor = transmission_problem();
+    let start = floor.random_point(&mut ChaCha8Rng::seed_from_u64(3));
+    let z_floor = solver.refine(&mut Evaluator::new(&floor, 400), &start).z;
+    let lin_floor = Evaluator::new(&floor, 100).linearize(&z_floor);
+    let (_, path) = solver
+        .least_squares_step(&floor, &z_floor, &lin_floor, 0.1, StepMethod::Fastest)
+        .expect("a step");
+    assert_eq!(path, StepPath::Qp, "the floor binds at the bench point");
+    c.bench_function(
+        "sqp step under the floor, QP by constraint generation",
+        |b| {
+            b.iter(|| {
+                solver.least_squares_step(
+                    &floor,
+                    black_box(&z_floor),
+                    &lin_floor,
+                    0.1,
+                    StepMethod::Qp,
+                )
+            })
+        },
+    );
+    c.bench_function("sqp step under the floor, one QP with every row", |b| {
+        b.iter(|| {
+            solver.least_squares_step(
+                &floor,
+                black_box(&z_floor),
+                &lin_floor,
+                0.1,
+                StepMethod::QpEveryRow,
+            )
+        })
     });
     let mut group = c.benchmark_group("sqp run");
     group.sample_size(10);

@@ -14,7 +14,9 @@
 //! the minimum over the box (KKT of the box QP) and lies in the smaller feasible set, and the
 //! slack costs `rho_s sigma >= 0`. The held set starts empty (the Levenberg–Marquardt /
 //! Gauss–Newton step itself) and takes in, a few times at most, the components that leave their
-//! box; whenever any of these checks fails the step is left to clarabel.
+//! box; whenever any of these checks fails the step is left to clarabel, and the rows the box
+//! optimum violates, the most violated first, start the QP's working set (constraint generation,
+//! the module docs of `sqp`).
 
 use nalgebra::{DMatrix, DVector};
 

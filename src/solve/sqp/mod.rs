@@ -47,7 +47,10 @@
 //!
 //! A local run has converged when the radius falls below `min_radius`, or when the predicted
 //! reduction is below `tolerance` times the merit and the step lies inside the region (the model
-//! is stationary). Then the solver restarts from the next start handed in (up to `starts` of
+//! is stationary), or (`least_squares`) when the region is below `stall_radius` and a step on its
+//! boundary predicts no reduction at all (the step stalls: the linearized constraints cannot be
+//! met with their margin, and a smaller region only repeats that, one QP per shrink, down to
+//! `min_radius`; on `transmission` (1, -1, -1) about a quarter of all QPs were such shrinks). Then the solver restarts from the next start handed in (up to `starts` of
 //! them), then from random points drawn from the run's generator, until the budget is spent.
 //! In `minimax` mode each start is first refined by `least_squares` (the smooth problem, whose
 //! optimum is a good start for the nonsmooth one) and then by the exchange.
@@ -83,10 +86,11 @@
 //! `equilibrate_enable = false` (+10 %), `equilibrate_max_iter = 3` (+34 %: more interior-point
 //! iterations), `iterative_refinement_max_iter` 1 or 2 instead of off (-13 %, -3 %), and looser gap
 //! tolerances (1e-7: +2 % with refinement off, and a change of what the QP computes). One solver
-//! reused across the QPs of a local run (clarabel's `update_*`) was not tried: it needs one fixed
-//! sparsity pattern (every constraint row kept, also the redundant ones dropped today, and a dense
-//! `P`), and set-up (`DefaultSolver::new`, including the AMD ordering and the symbolic
-//! factorization) is at most 16 % of the QPs' instructions.
+//! reused across the QPs of a local run (clarabel's `update_*`) is not used: `update_P` /
+//! `update_A` keep the sparsity pattern of the solver's set-up, while constraint generation (below)
+//! gives every QP its own rows; keeping every row to fix the pattern would cost about 2.3 us per
+//! row per QP to save the set-up (`DefaultSolver::new`, with the AMD ordering and the symbolic
+//! factorization: at most 16 % of the QPs' instructions).
 //!
 //! # Constraint generation
 //!
