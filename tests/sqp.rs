@@ -270,6 +270,8 @@ fn settings_are_checked_at_their_edges() {
         ("regularization", Box::new(|s| s.regularization = -1e-12)),
         ("abandon_radius", Box::new(|s| s.abandon_radius = -1e-12)),
         ("abandon_radius", Box::new(|s| s.abandon_radius = 0.11)),
+        ("stall_radius", Box::new(|s| s.stall_radius = -1e-12)),
+        ("stall_radius", Box::new(|s| s.stall_radius = 0.11)),
         ("abandon_margin", Box::new(|s| s.abandon_margin = -1e-12)),
         (
             "abandon_margin",
@@ -293,6 +295,8 @@ fn settings_are_checked_at_their_edges() {
         Box::new(|s| s.abandon_radius = 0.0),
         Box::new(|s| s.abandon_radius = 0.1),
         Box::new(|s| s.abandon_margin = 0.0),
+        Box::new(|s| s.stall_radius = 0.0),
+        Box::new(|s| s.stall_radius = 0.1),
     ];
     for change in &accepted {
         assert_eq!(with(change.as_ref()), Ok(()));
@@ -456,4 +460,47 @@ fn closed_form_step_agrees_with_the_qp() {
         agreed += 1;
     }
     assert!(agreed >= 50, "only {agreed} closed-form steps");
+}
+
+/// `stall_radius` only cuts QPs that do not move the iterate: on `experiments/transmission.toml`'s
+/// problem, configuration (1, -1, -1), local runs from seeded random starts end where the same
+/// runs without it (`stall_radius = 0`, shrinking down to `min_radius`) end, within 1e-6 of `F`,
+/// and solve fewer QPs in all.
+#[test]
+fn stall_radius_saves_qps_without_moving_the_result() {
+    use steerbench::model::{Objective, ObjectiveSettings, Turns, Vehicle};
+    let settings = ObjectiveSettings {
+        turns: Turns::Both,
+        min_transmission_deg: Some(35.0),
+        ..ObjectiveSettings::default()
+    };
+    let configuration = Configuration::new([1, -1, -1]).expect("signs");
+    let objective = Objective::new(Vehicle::default(), &settings, configuration);
+    let problem = Problem::new(objective, &LOWER, &UPPER, &BTreeMap::from([(4, 0.0)]));
+    let stalling = sqp(SqpObjective::LeastSquares);
+    let shrinking = Sqp {
+        settings: SqpSettings {
+            stall_radius: 0.0,
+            ..SqpSettings::default()
+        },
+    };
+    let (mut steps_stalling, mut steps_shrinking) = (0, 0);
+    for seed in 0..12 {
+        let start = problem.random_point(&mut rng(seed));
+        let a = stalling.refine(&mut Evaluator::new(&problem, 5_000), &start);
+        let b = shrinking.refine(&mut Evaluator::new(&problem, 5_000), &start);
+        assert!(
+            (a.value - b.value).abs() <= 1e-6 * b.value.abs(),
+            "seed {seed}: F {} (stall_radius) vs {} (none)",
+            a.value,
+            b.value
+        );
+        steps_stalling += a.steps;
+        steps_shrinking += b.steps;
+    }
+    assert!(
+        steps_stalling < steps_shrinking,
+        "{steps_stalling} QPs with stall_radius, {steps_shrinking} without"
+    );
+    println!("{steps_stalling} QPs with stall_radius, {steps_shrinking} without");
 }
