@@ -67,10 +67,14 @@ fn expected_default(runs: &[RunRecord]) -> (String, u64, usize) {
             .iter()
             .filter(|r| r.solver == solver && (r.t1, r.t2, r.t3) == (-1, -1, -1))
             .collect();
+        // The report's tie rule with its default resolutions: scores equal to 1e-6 degrees and
+        // objectives to 1e-9 in ln F tie, then the lower replicate comes first.
+        let key = |r: &RunRecord| ((score(r) / 1e-6).floor(), (r.objective.ln() / 1e-9).floor());
         mine.sort_by(|a, b| {
-            score(a)
-                .total_cmp(&score(b))
-                .then(a.objective.total_cmp(&b.objective))
+            let (ka, kb) = (key(a), key(b));
+            ka.0.total_cmp(&kb.0)
+                .then(ka.1.total_cmp(&kb.1))
+                .then(a.replicate.cmp(&b.replicate))
         });
         let median = mine[(mine.len() - 1) / 2];
         if best.as_ref().is_none_or(|b| score(median) < b.0) {
