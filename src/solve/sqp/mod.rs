@@ -47,7 +47,10 @@
 //!
 //! A local run has converged when the radius falls below `min_radius`, or when the predicted
 //! reduction is below `tolerance` times the merit and the step lies inside the region (the model
-//! is stationary). Then the solver restarts from the next start handed in (up to `starts` of
+//! is stationary), or (`least_squares`) when the region is below `stall_radius` and a step on its
+//! boundary predicts no reduction at all (the step stalls: the linearized constraints cannot be
+//! met with their margin, and a smaller region only repeats that, one QP per shrink, down to
+//! `min_radius`; on `transmission` (1, -1, -1) about a quarter of all QPs were such shrinks). Then the solver restarts from the next start handed in (up to `starts` of
 //! them), then from random points drawn from the run's generator, until the budget is spent.
 //! In `minimax` mode each start is first refined by `least_squares` (the smooth problem, whose
 //! optimum is a good start for the nonsmooth one) and then by the exchange.
@@ -83,10 +86,29 @@
 //! `equilibrate_enable = false` (+10 %), `equilibrate_max_iter = 3` (+34 %: more interior-point
 //! iterations), `iterative_refinement_max_iter` 1 or 2 instead of off (-13 %, -3 %), and looser gap
 //! tolerances (1e-7: +2 % with refinement off, and a change of what the QP computes). One solver
-//! reused across the QPs of a local run (clarabel's `update_*`) was not tried: it needs one fixed
-//! sparsity pattern (every constraint row kept, also the redundant ones dropped today, and a dense
-//! `P`), and set-up (`DefaultSolver::new`, including the AMD ordering and the symbolic
-//! factorization) is at most 16 % of the QPs' instructions.
+//! reused across the QPs of a local run (clarabel's `update_*`) is not used: `update_P` /
+//! `update_A` keep the sparsity pattern of the solver's set-up, while constraint generation (below)
+//! gives every QP its own rows; keeping every row to fix the pattern would cost about 2.3 us per
+//! row per QP to save the set-up (`DefaultSolver::new`, with the AMD ordering and the symbolic
+//! factorization: at most 16 % of the QPs' instructions).
+//!
+//! # Constraint generation
+//!
+//! Most constraint rows do not bind at a step's solution (hundreds of rows under a transmission
+//! floor, `turns = "both"`: three assembly and four transmission rows per precision point), and
+//! clarabel's cost per QP grows with its rows (measured: about 45 us plus 2.3 us per row, 11–12
+//! interior-point iterations). So `qp.rs` solves each step's QP by constraint generation: a QP
+//! with a working subset `W` of the rows is a relaxation of the QP with all of them (a larger
+//! feasible set, the same objective), so when its solution `v_W` meets every row left out
+//! (within `ROW_TOLERANCE`, of the order of clarabel's own feasibility tolerance) it is feasible
+//! for the full QP and no worse than its optimum: it is the full QP's solution. Otherwise the
+//! rows it violates most join `W` and clarabel solves again; rows only join, so this ends after
+//! finitely many solves. `W` starts from the rows the box optimum (the closed-form step of
+//! `least_squares.rs`) violates, the most violated first, or from the rows the current point
+//! violates most (minimax); at most `ROWS_ADDED = 10` rows join per solve. On one `sqp` run of
+//! `transmission` (1, -1, -1) at a budget of 2e4 the QPs went from 100 rows on average (all rows
+//! that can bind) to 25, with 1.5 clarabel solves per step, and the run from 2.1 s to 1.0 s of
+//! CPU (minimum of two); tested against the one-QP reference (every row) on random steps.
 //!
 //! # Files
 //!
@@ -100,7 +122,7 @@ mod minimax;
 mod qp;
 mod trust_region;
 
-pub use least_squares::StepPath;
+pub use least_squares::{StepMethod, StepPath};
 
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
@@ -174,6 +196,13 @@ pub struct SqpSettings {
     /// The relative margin by which a local run must trail the best `F` to be abandoned
     /// (default 0.01; finite, `>= 0`).
     pub abandon_margin: f64,
+    /// A stalled step (`least_squares` only): once the trust region is smaller than this, a QP
+    /// step on the region's boundary whose predicted reduction is not positive ends the local
+    /// run as converged instead of shrinking the region down to `min_radius` (default 1e-3; in
+    /// `[0, initial_radius]`; 0 always shrinks). Such steps cost no evaluation but one QP each;
+    /// they come where the linearized constraints cannot be met with the margin inside the region
+    /// (a point a hair outside the transmission floor), and a smaller region does not change that.
+    pub stall_radius: f64,
 }
 
 impl Default for SqpSettings {
@@ -197,6 +226,7 @@ impl Default for SqpSettings {
             exchange_band: 0.5,
             abandon_radius: 1e-3,
             abandon_margin: 0.01,
+            stall_radius: 1e-3,
         }
     }
 }
@@ -277,6 +307,12 @@ impl SqpSettings {
             "abandon_radius",
             s.abandon_radius,
             s.abandon_radius >= 0.0 && s.abandon_radius <= s.initial_radius,
+            &format!("in [0, initial_radius = {}]", s.initial_radius),
+        )?;
+        check(
+            "stall_radius",
+            s.stall_radius,
+            s.stall_radius >= 0.0 && s.stall_radius <= s.initial_radius,
             &format!("in [0, initial_radius = {}]", s.initial_radius),
         )?;
         check(

@@ -21,6 +21,15 @@ pub(super) struct StepData {
     pub(super) rhs: Vec<f64>,
 }
 
+/// A dropped row counts as violated at a generated QP's solution when its left-hand side exceeds
+/// the right-hand side `b` by more than this times `1 + |b|` (clarabel's feasibility tolerance,
+/// `tol_feas = 1e-8`, is of the same order; the rows are dimensionless).
+pub(super) const ROW_TOLERANCE: f64 = 1e-9;
+
+/// At most this many of the most violated rows join the working set per solve (measured: the
+/// module docs, "Constraint generation").
+const ROWS_ADDED: usize = 10;
+
 impl Sqp {
     /// Bounds of `u` and the normalized, targeted constraint rows at `z`.
     pub(super) fn step_data(
@@ -76,27 +85,13 @@ impl Sqp {
         }
     }
 
-    /// Solves `min 1/2 v' P v + q' v` subject to the bound rows on `u`, `extra` rows
-    /// `E v <= e` and the constraint rows with the slack, where `v = (u, extra variables..., sigma)`
-    /// with `sigma` the last variable. Returns `v`, or `None` when clarabel does not solve it.
-    pub(super) fn solve_qp(
-        &self,
-        data: &StepData,
-        p_upper: &DMatrix<f64>,
-        q: &[f64],
-        extra: &[(Vec<f64>, f64)],
-    ) -> Option<Vec<f64>> {
-        let nv = q.len();
+    /// The constraint rows that some step inside the box can violate (a row that none can is
+    /// redundant: leaving it out changes nothing but the size of the QP; most rows once the
+    /// region is small).
+    pub(super) fn rows_that_can_bind(data: &StepData) -> Vec<usize> {
         let n = data.lower.len();
-        let sigma = nv - 1;
-        // The rows of `A v <= b` in order: the bounds (`u_i <= upper_i`, `-u_i <= -lower_i`),
-        // the extra rows, the constraint rows that can bind, and `-sigma <= 0`. `A` is written
-        // densely (at most a few hundred entries) and read column by column into the CSC
-        // arrays, already in CSC order: no triplet sort.
-        let kept: Vec<usize> = (0..data.rows.nrows())
+        (0..data.rows.nrows())
             .filter(|&i| {
-                // A row that no step inside the box can violate is redundant: leaving it out
-                // changes nothing but the size of the QP (most rows, once the region is small).
                 let worst: f64 = (0..n)
                     .map(|j| {
                         let a = data.rows[(i, j)];
@@ -105,7 +100,86 @@ impl Sqp {
                     .sum();
                 worst > data.rhs[i]
             })
-            .collect();
+            .collect()
+    }
+
+    /// Solves `min 1/2 v' P v + q' v` subject to the bound rows on `u`, `extra` rows
+    /// `E v <= e` and the constraint rows with the slack, where `v = (u, extra variables..., sigma)`
+    /// with `sigma` the last variable. Returns `v`, or `None` when clarabel does not solve it.
+    ///
+    /// By constraint generation (module docs, "Constraint generation"): clarabel solves the QP
+    /// with a working set of the constraint rows only, starting from the first [`ROWS_ADDED`] of
+    /// `initial` (rows the caller expects to bind, the most violated first) or, when that is
+    /// empty, the [`ROWS_ADDED`] rows `u = 0` violates most; after each solve the (at most
+    /// [`ROWS_ADDED`]) rows violated most at its solution, by more than [`ROW_TOLERANCE`], join
+    /// the set for another solve, until none is. With `every_row`, one QP with every row that
+    /// can bind (the reference the generated QP is tested against).
+    pub(super) fn solve_qp(
+        &self,
+        data: &StepData,
+        p_upper: &DMatrix<f64>,
+        q: &[f64],
+        extra: &[(Vec<f64>, f64)],
+        initial: &[usize],
+        every_row: bool,
+    ) -> Option<Vec<f64>> {
+        let n = data.lower.len();
+        let sigma = q.len() - 1;
+        let candidates = Self::rows_that_can_bind(data);
+        if every_row {
+            return self.solve_with_rows(data, p_upper, q, extra, &candidates);
+        }
+        let violation = |i: usize, v: &[f64]| {
+            let lhs: f64 = (0..n).map(|j| data.rows[(i, j)] * v[j]).sum::<f64>() - v[sigma];
+            (lhs - data.rhs[i]) / (1.0 + data.rhs[i].abs())
+        };
+        let mut in_set = vec![false; data.rows.nrows()];
+        let add = |in_set: &mut Vec<bool>, rows: &[usize], v: &[f64]| {
+            let mut worst: Vec<(f64, usize)> = rows
+                .iter()
+                .filter(|&&i| !in_set[i])
+                .map(|&i| (violation(i, v), i))
+                .filter(|&(e, _)| e > ROW_TOLERANCE)
+                .collect();
+            worst.sort_by(|a, b| b.0.total_cmp(&a.0));
+            worst.truncate(ROWS_ADDED);
+            for &(_, i) in &worst {
+                in_set[i] = true;
+            }
+            !worst.is_empty()
+        };
+        if initial.is_empty() {
+            add(&mut in_set, &candidates, &vec![0.0; q.len()]);
+        } else {
+            for &i in initial.iter().take(ROWS_ADDED) {
+                in_set[i] = true;
+            }
+        }
+        loop {
+            let set: Vec<usize> = candidates.iter().copied().filter(|&i| in_set[i]).collect();
+            let v = self.solve_with_rows(data, p_upper, q, extra, &set)?;
+            if !add(&mut in_set, &candidates, &v) {
+                return Some(v);
+            }
+        }
+    }
+
+    /// One clarabel QP with the constraint rows `kept` (indices into `data.rows`).
+    fn solve_with_rows(
+        &self,
+        data: &StepData,
+        p_upper: &DMatrix<f64>,
+        q: &[f64],
+        extra: &[(Vec<f64>, f64)],
+        kept: &[usize],
+    ) -> Option<Vec<f64>> {
+        let nv = q.len();
+        let n = data.lower.len();
+        let sigma = nv - 1;
+        // The rows of `A v <= b` in order: the bounds (`u_i <= upper_i`, `-u_i <= -lower_i`),
+        // the extra rows, the constraint rows kept, and `-sigma <= 0`. `A` is written
+        // densely (at most a few hundred entries) and read column by column into the CSC
+        // arrays, already in CSC order: no triplet sort.
         let m = 2 * n + extra.len() + kept.len() + 1;
         let mut dense = DMatrix::zeros(m, nv);
         let mut b = Vec::with_capacity(m);
@@ -188,4 +262,122 @@ fn csc_of(dense: &DMatrix<f64>, keep: impl Fn(usize, usize) -> bool) -> CscMatri
         colptr.push(rowval.len());
     }
     CscMatrix::new(m, n, colptr, rowval, nzval)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeMap;
+
+    use nalgebra::{DMatrix, DVector};
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::super::{Sqp, SqpSettings};
+    use crate::model::{Configuration, Objective, ObjectiveSettings, Turns, Vehicle};
+    use crate::solve::{Evaluator, Problem};
+
+    /// `experiments/transmission.toml`'s problem in configuration (1, -1, -1): both turns, the
+    /// 35-degree floor at all four joints, `e = 0` (287 constraint rows).
+    fn transmission_problem() -> Problem {
+        let settings = ObjectiveSettings {
+            turns: Turns::Both,
+            min_transmission_deg: Some(35.0),
+            ..ObjectiveSettings::default()
+        };
+        let configuration = Configuration::new([1, -1, -1]).expect("signs");
+        let objective = Objective::new(Vehicle::default(), &settings, configuration);
+        Problem::new(
+            objective,
+            &[8.0, 20.0, 5.0, 5.0, -13.0, 225.0],
+            &[20.0, 50.0, 20.0, 20.0, 13.0, 315.0],
+            &BTreeMap::from([(4, 0.0)]),
+        )
+    }
+
+    /// Constraint generation returns the QP's solution: on seeded random points (half of them
+    /// refined points, where the floor rows bind) and radii, the generated solution meets every
+    /// row within 1e-8, its slack agrees with that of one clarabel QP with every row within 1e-8
+    /// and its objective `1/2 u' H u + g' u + rho_s sigma` within clarabel's gap tolerance (1e-8
+    /// relative, so 1e-7 here, plus the price of an unused slack's 1e-10); and the steps agree as far as the objective's curvature pins them (the model is
+    /// nearly flat along some directions, `mu = 1e-10`, where two solutions of equal objective
+    /// may differ).
+    #[test]
+    fn generated_qp_agrees_with_the_qp_of_every_row() {
+        let problem = transmission_problem();
+        let solver = Sqp {
+            settings: SqpSettings::default(),
+        };
+        let mut generator = ChaCha8Rng::seed_from_u64(5);
+        let mut compared = 0;
+        let mut binding = 0;
+        for trial in 0..60 {
+            let mut z = problem.random_point(&mut generator);
+            if trial % 2 == 1 {
+                let mut evaluator = Evaluator::new(&problem, 400);
+                z = solver.refine(&mut evaluator, &z).z;
+            }
+            let radius = [0.3, 0.1, 0.01, 1e-3][trial % 4];
+            let mut evaluator = Evaluator::new(&problem, 100);
+            let lin = evaluator.linearize(&z);
+            let data = solver.step_data(&problem, &z, &lin, radius);
+            let model = solver.quadratic(&problem, &lin);
+            let n = z.len();
+            let mut p = DMatrix::zeros(n + 1, n + 1);
+            p.view_mut((0, 0), (n, n)).copy_from(&model.h);
+            let mut q: Vec<f64> = model.g.iter().copied().collect();
+            q.push(solver.settings.slack_penalty);
+            let reference = solver
+                .solve_qp(&data, &p, &q, &[], &[], true)
+                .expect("clarabel solves it");
+            let generated = solver
+                .solve_qp(&data, &p, &q, &[], &[], false)
+                .expect("clarabel solves it");
+            // The objective with the slack clamped at zero (clarabel leaves an unused slack about
+            // 1e-11 either side of it, far inside its feasibility tolerance 1e-8).
+            let price = solver.settings.slack_penalty;
+            let objective = |v: &[f64]| {
+                let u = DVector::from_column_slice(&v[..n]);
+                0.5 * u.dot(&(&model.h * &u)) + model.g.dot(&u) + price * v[n].max(0.0)
+            };
+            let (s_ref, s_gen) = (reference[n].max(0.0), generated[n].max(0.0));
+            assert!(
+                (s_ref - s_gen).abs() <= 1e-8 * (1.0 + s_ref),
+                "trial {trial}: slack {s_gen:e} (generated) vs {s_ref:e} (every row)"
+            );
+            let (f_ref, f_gen) = (objective(&reference), objective(&generated));
+            let tolerance = 1e-7 * (1.0 + f_ref.abs()) + price * 1e-10;
+            assert!(
+                (f_ref - f_gen).abs() <= tolerance,
+                "trial {trial}: objective {f_gen:e} (generated) vs {f_ref:e} (every row)"
+            );
+            let sigma = generated[n];
+            for r in 0..data.rows.nrows() {
+                let lhs: f64 = (0..n).map(|j| data.rows[(r, j)] * generated[j]).sum();
+                assert!(
+                    lhs - sigma <= data.rhs[r] + 1e-8 * (1.0 + data.rhs[r].abs()),
+                    "trial {trial}: row {r} violated"
+                );
+            }
+            // Curvature: the model is convex with Hessian H, so f(v) - f(v*) >= 1/2 du' H du for
+            // the feasible generated v and the optimum v* (with the slack's share).
+            let dv =
+                DVector::from_iterator(n + 1, generated.iter().zip(&reference).map(|(a, b)| a - b));
+            assert!(
+                0.5 * dv.dot(&(&p * &dv)) <= (f_gen - f_ref).abs() + 1e-7 * (1.0 + f_ref.abs()),
+                "trial {trial}: steps {generated:?} vs {reference:?}"
+            );
+            let active = (0..data.rows.nrows())
+                .filter(|&r| {
+                    let lhs: f64 = (0..n).map(|j| data.rows[(r, j)] * reference[j]).sum();
+                    lhs - reference[n] >= data.rhs[r] - 1e-6
+                })
+                .count();
+            if active > 0 {
+                binding += 1;
+            }
+            compared += 1;
+        }
+        assert_eq!(compared, 60);
+        assert!(binding >= 10, "only {binding} steps with a binding row");
+    }
 }
