@@ -244,7 +244,9 @@ pub fn write(results: &Results) -> Result<Vec<PathBuf>, String> {
             md,
             "\n## Pareto front: max error against min transmission angle\n\n{} of {} `ok` final \
              designs are non-dominated (no other design has no more error and no less \
-             transmission angle, one strictly). Figure: `figures/pareto.svg`.\n",
+             transmission angle, one strictly); runs that reach the same point at the same floor \
+             with the same configuration and solver share a row (the design is the first \
+             replicate's). Figure: `figures/pareto.svg`.\n",
             members.len(),
             ok.len()
         )
@@ -252,26 +254,39 @@ pub fn write(results: &Results) -> Result<Vec<PathBuf>, String> {
         writeln!(
             md,
             "| transmission (deg) | max error (deg) | floor (deg) | configuration | solver | \
-             replicate | a | b | c | d | e | beta |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+             replicates | a | b | c | d | e | beta |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
         )
         .expect("writing to a String");
         let floor_index = names
             .iter()
             .position(|n| n == "objective.min_transmission_deg")
             .expect("checked above");
+        // Runs that reached the same point (to the printed digits) at the same floor with the
+        // same configuration and solver are one row, their replicates listed.
+        let mut listed: Vec<(Vec<String>, Vec<u64>, &SweptRun)> = Vec::new();
         for r in &members {
+            let x = &r.run;
+            let key = vec![
+                sig(r.transmission_deg, 4),
+                sig(r.error_deg, 4),
+                r.point[floor_index].to_string(),
+                format!("({}, {}, {})", x.t1, x.t2, x.t3),
+                x.solver.clone(),
+            ];
+            match listed.iter_mut().find(|(k, _, _)| *k == key) {
+                Some((_, replicates, _)) => replicates.push(x.replicate),
+                None => listed.push((key, vec![x.replicate], r)),
+            }
+        }
+        for (key, mut replicates, r) in listed {
+            replicates.sort_unstable();
+            let replicates: Vec<String> = replicates.iter().map(u64::to_string).collect();
             let x = &r.run;
             writeln!(
                 md,
-                "| {} | {} | {} | ({}, {}, {}) | {} | {} | {} | {} | {} | {} | {} | {} |",
-                sig(r.transmission_deg, 4),
-                sig(r.error_deg, 4),
-                r.point[floor_index],
-                x.t1,
-                x.t2,
-                x.t3,
-                x.solver,
-                x.replicate,
+                "| {} | {} | {} | {} | {} | {} | {} | {} |",
+                key.join(" | "),
+                replicates.join(", "),
                 sig(x.a, 6),
                 sig(x.b, 6),
                 sig(x.c, 6),
