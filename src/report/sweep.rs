@@ -379,6 +379,8 @@ fn field_series(
     f: usize,
 ) -> Vec<(String, Vec<figures::sweep::SweepPoint>)> {
     let mut series: Vec<(String, Vec<figures::sweep::SweepPoint>)> = Vec::new();
+    // One configuration needs no naming in every label.
+    let one_configuration = rows.iter().all(|r| r.configuration == rows[0].configuration);
     for row in rows {
         let (t1, t2, t3) = row.configuration;
         let others: Vec<String> = row
@@ -391,7 +393,12 @@ fn field_series(
                 format!("{field} = {v}")
             })
             .collect();
-        let label = format!("({t1},{t2},{t3}) {} {}", row.solver, others.join(" "))
+        let configuration = if one_configuration {
+            String::new()
+        } else {
+            format!("({t1},{t2},{t3}) ")
+        };
+        let label = format!("{configuration}{} {}", row.solver, others.join(" "))
             .trim_end()
             .to_string();
         let (Some(best), Some(median)) = (row.best(), row.median_error()) else {
