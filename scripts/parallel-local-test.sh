@@ -19,7 +19,7 @@ if ! command -v parallel >/dev/null; then
 fi
 
 cargo build --release --quiet
-bin=$repo/target/release/steerbench
+bin=${CARGO_TARGET_DIR:-$repo/target}/release/steerbench
 tmp=$(mktemp -d /tmp/steerbench-parallel.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 

@@ -31,7 +31,7 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null ||
 fi
 
 cargo build --release --quiet
-bin=$repo/target/release/steerbench
+bin=${CARGO_TARGET_DIR:-$repo/target}/release/steerbench
 
 tmp=$(mktemp -d /tmp/steerbench-slurm.XXXXXX)
 pids=()

@@ -380,7 +380,9 @@ fn field_series(
 ) -> Vec<(String, Vec<figures::sweep::SweepPoint>)> {
     let mut series: Vec<(String, Vec<figures::sweep::SweepPoint>)> = Vec::new();
     // One configuration needs no naming in every label.
-    let one_configuration = rows.iter().all(|r| r.configuration == rows[0].configuration);
+    let one_configuration = rows
+        .iter()
+        .all(|r| r.configuration == rows[0].configuration);
     for row in rows {
         let (t1, t2, t3) = row.configuration;
         let others: Vec<String> = row
