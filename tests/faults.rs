@@ -140,6 +140,31 @@ fn setup() -> (tempfile::TempDir, PathBuf) {
 }
 
 #[test]
+fn a_stop_after_the_tables_but_before_the_last_provenance_write_is_finished_by_resume() {
+    // The folder as a kill between writing runs.csv and the provenance's final write leaves it:
+    // complete tables, `finished = ""`. A resume fills the stamp and touches nothing else.
+    let (dir, whole) = setup();
+    let path = whole.join("provenance.toml");
+    let text = fs::read_to_string(&path).unwrap();
+    let stamp = finished(&whole).unwrap();
+    assert_eq!(stamp.len(), 20);
+    fs::write(&path, text.replace(&stamp, "")).unwrap();
+    assert_eq!(finished(&whole).as_deref(), Some(""));
+    let before = results(&whole);
+    let out = whole.file_name().unwrap().to_str().unwrap().to_string();
+    ok(steerbench(
+        dir.path(),
+        &["run", "m.toml", "--out", &out, "--resume"],
+    ));
+    let filled = finished(&whole).unwrap();
+    assert!(
+        filled.len() == 20 && filled.ends_with('Z') && filled.starts_with("20"),
+        "finished = {filled:?}"
+    );
+    assert_eq!(results(&whole), before);
+}
+
+#[test]
 fn twenty_random_kills_lose_and_double_nothing() {
     let (dir, whole) = setup();
     // The time of one uninterrupted run, to spread the kills over it.

@@ -125,14 +125,19 @@ pub fn execute(manifest: &Manifest, options: &RunOptions) -> Result<Summary, Run
     }
     if options.resume && !partial.exists() && out.join("runs.csv").exists() {
         // A finished folder: if it is of the same manifest and shard, nothing is left to run and
-        // nothing is touched.
-        let old = Provenance::read(out).map_err(RunError::Input)?;
+        // nothing is touched, except a `finished` left empty by a stop between the final tables
+        // and the provenance's last write.
+        let mut old = Provenance::read(out).map_err(RunError::Input)?;
         check_same_experiment(
             out,
             &old,
             &sha256_hex(&manifest.source),
             &options.shard.to_string(),
         )?;
+        if old.finished.is_empty() {
+            old.finished = now_utc();
+            old.write(out).map_err(io(out))?;
+        }
         let records = records::read(&out.join("runs.csv")).map_err(RunError::Io)?;
         return Ok(Summary {
             out: out.clone(),
