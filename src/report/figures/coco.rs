@@ -313,7 +313,7 @@ pub fn ert(
         };
         let (plot, key) = style::beside_legend(&root, &labels);
         let mut chart = style::panel(&plot)
-            .build_cartesian_2d((f_lo..f_hi).log_scale(), (y_lo..y_hi).log_scale())
+            .build_cartesian_2d((f_lo..f_hi).log_scale(), style::log_axis(y_lo, y_hi))
             .map_err(style::fail)?;
         style::mesh(
             &mut chart,
