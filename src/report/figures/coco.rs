@@ -27,8 +27,8 @@ use plotters::prelude::*;
 use super::style::{self, Corner};
 use crate::experiment::anytime::{K_MAX, index_at_or_above, target};
 use crate::experiment::records::{AnytimeRecord, RunRecord};
-use crate::model::{Configuration, Status};
-use crate::report::{ConfigurationResults, Group, stats, tables::configuration_label};
+use crate::model::Status;
+use crate::report::{ConfigurationResults, Group, stats};
 
 /// `F` targets per configuration.
 pub const TARGETS: i32 = 50;
@@ -182,12 +182,12 @@ fn targets_label(targets: &[i32]) -> String {
 
 /// The runtime ECDF of one configuration.
 pub fn ecdf(
-    configuration: Configuration,
+    label: &str,
     groups: &[Group],
     index: &dyn Fn(&str) -> usize,
 ) -> Result<String, String> {
     let targets = target_indices(groups);
-    let title = format!("Runtime ECDF, t = {}", configuration_label(configuration));
+    let title = format!("Runtime ECDF, t = {label}");
     if targets.is_empty() {
         return ecdf_chart(&title, "", x_max(groups.iter()), &[], Some(groups));
     }
@@ -265,11 +265,7 @@ pub fn expected_running_time(attempts: &[stats::Attempt]) -> Option<f64> {
 }
 
 /// ERT against target for one configuration.
-pub fn ert(
-    configuration: Configuration,
-    groups: &[Group],
-    index: &dyn Fn(&str) -> usize,
-) -> Result<String, String> {
+pub fn ert(label: &str, groups: &[Group], index: &dyn Fn(&str) -> usize) -> Result<String, String> {
     let targets = target_indices(groups);
     let curves: Vec<style::Series<(f64, f64)>> = groups
         .iter()
@@ -286,10 +282,7 @@ pub fn ert(
             (g.solver.clone(), index(&g.solver), points)
         })
         .collect();
-    let title = format!(
-        "ERT against target, t = {}",
-        configuration_label(configuration)
-    );
+    let title = format!("ERT against target, t = {label}");
     let subtitle = if targets.is_empty() {
         String::new()
     } else {
@@ -340,7 +333,7 @@ pub fn ert(
 
 /// Fixed-budget error against budget for one configuration.
 pub fn fixed_budget(
-    configuration: Configuration,
+    label: &str,
     groups: &[Group],
     index: &dyn Fn(&str) -> usize,
 ) -> Result<String, String> {
@@ -381,10 +374,7 @@ pub fn fixed_budget(
         .fold(f64::INFINITY, f64::min);
     let (y_lo, y_hi) = super::log_range(bottom / 1.3, top, 1e-6);
     let x_hi = x_max(groups.iter()) * 1.5;
-    let title = format!(
-        "Fixed-budget error, t = {}",
-        configuration_label(configuration)
-    );
+    let title = format!("Fixed-budget error, t = {label}");
     let subtitle = "median and interquartile range over runs of the best-so-far design's error";
     let mut svg = String::new();
     {

@@ -14,8 +14,8 @@ use plotters::prelude::*;
 use super::style::{self, Corner};
 use super::{log_grid, log_range};
 use crate::experiment::records::{RunRecord, TraceRecord};
-use crate::model::{Configuration, Status};
-use crate::report::{Group, stats, tables::configuration_label};
+use crate::model::Status;
+use crate::report::{Group, stats};
 
 /// Points of the common log grid of evaluations on which curves are read.
 const GRID_POINTS: usize = 64;
@@ -97,7 +97,7 @@ fn curve_of(group: &Group, index: usize) -> Curve {
 
 /// The convergence figure of one configuration.
 pub fn figure(
-    configuration: Configuration,
+    label: &str,
     groups: &[Group],
     index: &dyn Fn(&str) -> usize,
 ) -> Result<String, String> {
@@ -122,7 +122,7 @@ pub fn figure(
         .fold(f64::INFINITY, f64::min);
     let (y_lo, y_hi) = log_range(bottom / 1.3, top, FLOOR_DEG);
     let clipped = curves.iter().any(|c| c.points.iter().any(|p| p.3 > y_hi));
-    let title = format!("Convergence, t = {}", configuration_label(configuration));
+    let title = format!("Convergence, t = {label}");
     let subtitle = "median and interquartile range over runs of the best-so-far design's error";
     let mut svg = String::new();
     {

@@ -177,25 +177,32 @@ pub fn all(results: &Results, choice: &Choice) -> Result<Vec<(String, String)>, 
     let index = |name: &str| solvers.iter().position(|s| s == name).unwrap_or(0);
     let configurations = results.grouped();
     for c in &configurations {
-        let slug = super::tables::key_slug(&super::analysis::Key {
+        let key = super::analysis::Key {
             configuration: c.configuration,
             sweep: c.sweep.clone(),
-        });
+        };
+        let slug = super::tables::key_slug(&key);
+        // Titles name each swept field by its last part (`track`, not `vehicle.track`) to fit.
+        let mut label = super::tables::configuration_label(c.configuration);
+        for (field, value) in &c.sweep {
+            let short = field.rsplit('.').next().unwrap_or(field);
+            label.push_str(&format!(", {short} = {value}"));
+        }
         out.push((
             format!("convergence-{slug}.svg"),
-            convergence::figure(c.configuration, &c.groups, &index)?,
+            convergence::figure(&label, &c.groups, &index)?,
         ));
         out.push((
             format!("ecdf-{slug}.svg"),
-            coco::ecdf(c.configuration, &c.groups, &index)?,
+            coco::ecdf(&label, &c.groups, &index)?,
         ));
         out.push((
             format!("ert-{slug}.svg"),
-            coco::ert(c.configuration, &c.groups, &index)?,
+            coco::ert(&label, &c.groups, &index)?,
         ));
         out.push((
             format!("fixed-budget-{slug}.svg"),
-            coco::fixed_budget(c.configuration, &c.groups, &index)?,
+            coco::fixed_budget(&label, &c.groups, &index)?,
         ));
     }
     if !configurations.is_empty() {
