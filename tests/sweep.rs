@@ -265,6 +265,34 @@ fn a_swept_run_through_shards_resume_and_merge_equals_unswept_reruns_of_each_val
         }
     }
 
+    // Several swept folders: the combined report keeps each folder's sweep values (two copies of
+    // one folder give each stats row twice the runs, under renamed solvers), `compare` of a
+    // folder with itself pairs every sweep point, and a folder of another sweep is refused.
+    steerbench(d, &["report", "merged", "merged", "--out", "twice"]);
+    let twice = rows(&d.join("twice/stats.csv"));
+    let merged_stats = rows(&d.join("merged/stats.csv"));
+    assert_eq!(twice.len(), 2 * merged_stats.len());
+    assert!(twice.iter().all(|r| value(r, "runs") == "2"), "{twice:?}");
+    assert_eq!(rows(&d.join("twice/sweep.csv")).len(), 2 * table.len());
+    let compared = steerbench(d, &["compare", "merged", "merged", "--solvers", "ga,ga"]);
+    let text = String::from_utf8_lossy(&compared.stdout);
+    assert_eq!(
+        text.matches("objective.min_transmission_deg = ").count(),
+        2 * 2,
+        "{text}"
+    );
+    let refused = Command::new(env!("CARGO_BIN_EXE_steerbench"))
+        .args(["report", "merged", "floor0", "--out", "mixed"])
+        .current_dir(d)
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&refused.stderr).contains("`sweep`"),
+        "{}",
+        String::from_utf8_lossy(&refused.stderr)
+    );
+
     // The floor changed the answer (the sweep did something).
     let floors: Vec<&str> = merged_runs.iter().map(|r| value(r, "objective")).collect();
     assert_ne!(floors[..8], floors[8..]);

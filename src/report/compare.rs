@@ -41,6 +41,11 @@ fn require(results: &Results, name: &str) -> Result<(), String> {
 /// positions moved past `into`'s.
 fn absorb(into: &mut Results, from: &Results, b: &str, label: &str) {
     let offset = into.runs.iter().map(|r| r.run + 1).max().unwrap_or(0);
+    for r in from.runs.iter().filter(|r| r.solver == b) {
+        if let Some(point) = from.points.get(&r.run) {
+            into.points.insert(r.run + offset, point.clone());
+        }
+    }
     into.runs
         .extend(from.runs.iter().filter(|r| r.solver == b).map(|r| {
             let mut r = r.clone();
@@ -115,6 +120,7 @@ pub fn compare(
             combined.trace.clear();
             combined.anytime.clear();
             combined.solver_order.clear();
+            combined.points.clear();
             combined.sources = vec![dir_a.clone(), dir_b.clone()];
             absorb(&mut combined, &first, &a, &label_a);
             absorb(&mut combined, &second, &b, &label_b);

@@ -202,12 +202,12 @@ impl Folder {
     }
 }
 
-/// The first problem field (SPEC §7: vehicle, objective, bounds, budget) in which two manifests
+/// The first problem field (SPEC §7: vehicle, objective, bounds, budget, sweep) in which two manifests
 /// differ, with both values; `None` when they share the problem.
 pub fn problem_difference(a: &Manifest, b: &Manifest) -> Option<(String, String, String)> {
     let (va, vb) = (&a.vehicle, &b.vehicle);
     let (oa, ob) = (&a.objective, &b.objective);
-    let fields: [(&str, String, String); 12] = [
+    let fields: [(&str, String, String); 13] = [
         ("budget", a.budget.to_string(), b.budget.to_string()),
         ("vehicle.track", va.track.to_string(), vb.track.to_string()),
         (
@@ -259,6 +259,12 @@ pub fn problem_difference(a: &Manifest, b: &Manifest) -> Option<(String, String,
             "bounds",
             format!("{:?}", a.bounds),
             format!("{:?}", b.bounds),
+        ),
+        // A sweep is part of the problem: its points are the problems the runs solved.
+        (
+            "sweep",
+            format!("{:?}", a.sweep.fields),
+            format!("{:?}", b.sweep.fields),
         ),
     ];
     if let Some((field, x, y)) = fields.into_iter().find(|(_, x, y)| x != y) {

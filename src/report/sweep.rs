@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use super::stats;
 use super::tables::{configuration_label, sig};
 use super::{Results, figures};
-use crate::experiment::records::{self, RunRecord};
+use crate::experiment::records::RunRecord;
 use crate::model::{Status, Turns};
 
 /// An `ok` final design with its sweep values, error and transmission angle.
@@ -45,17 +45,18 @@ pub fn non_dominated(points: &[(f64, f64)]) -> Vec<bool> {
         .collect()
 }
 
-/// Reads the runs of a swept folder with their sweep values (nothing when it is not swept).
+/// The runs of a swept folder (or folders) with their sweep values (nothing when not swept).
 fn swept_runs(results: &Results) -> Result<Vec<SweptRun>, String> {
-    let names = results.manifest.sweep.names();
-    if names.is_empty() {
+    if results.manifest.sweep.fields.is_empty() {
         return Ok(Vec::new());
     }
     let both = results.manifest.objective.turns == Turns::Both;
-    let rows = records::read_with::<RunRecord>(&results.dir.join("runs.csv"), &names)?;
-    Ok(rows
-        .into_iter()
-        .map(|(run, point)| {
+    Ok(results
+        .runs
+        .iter()
+        .map(|run| {
+            let point = results.point_of(run).to_vec();
+            let run = run.clone();
             let (error_deg, transmission_deg) = if both {
                 (
                     run.max_err_deg.max(run.max_err_right_deg),

@@ -431,7 +431,7 @@ pub fn log_axis(lo: f64, hi: f64) -> WithKeyPoints<LogCoord<f64>> {
 
 /// The labelled values of a logarithmic axis on `lo..hi` (`0 < lo < hi`): 1, 2 and 5 times each
 /// power of ten when it spans less than two decades, the powers of ten otherwise; every integer
-/// multiple when those give fewer than two labels.
+/// multiple when those give fewer than two labels, and the ends to two digits when even those do.
 pub fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
     let steps: &[f64] = if hi / lo < 100.0 {
         &[1.0, 2.0, 5.0]
@@ -442,7 +442,24 @@ pub fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
     if ticks.len() >= 2 {
         return ticks;
     }
-    ticks_at(lo, hi, &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
+    let ticks = ticks_at(lo, hi, &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
+    if ticks.len() >= 2 {
+        return ticks;
+    }
+    // A range inside one step of the above (such as 0.108 to 0.195): its ends to two digits.
+    let exponent = lo.log10().floor() as i32 - 1;
+    let step = 10f64.powi(exponent);
+    // The ends themselves when they are such decimals (1.9 / 0.1 is 18.999...).
+    let (first, last) = (
+        (lo / step - 1e-9).ceil() as i64,
+        (hi / step + 1e-9).floor() as i64,
+    );
+    let at = |m: i64| -> f64 { format!("{m}e{exponent}").parse().expect("a decimal") };
+    let mut ends = vec![at(first)];
+    if last > first {
+        ends.push(at(last));
+    }
+    ends
 }
 
 /// `step * 10^k` for every `k` and step that falls in `lo..=hi`.
@@ -629,6 +646,8 @@ mod tests {
     fn log_ticks_label_short_axes_at_one_two_five_and_long_ones_at_decades() {
         assert_eq!(log_ticks(0.09, 3.48), [0.1, 0.2, 0.5, 1.0, 2.0]);
         assert_eq!(log_ticks(0.3, 0.45), [0.3, 0.4]);
+        assert_eq!(log_ticks(0.1077, 0.195), [0.11, 0.19]);
+        assert_eq!(log_ticks(1.1, 1.9), [1.1, 1.9]);
         assert_eq!(log_ticks(1.5e-5, 2.0e-3), [1e-4, 1e-3]);
         assert_eq!(
             log_ticks(1e-4, 1e2),
