@@ -29,9 +29,9 @@ const BISECTION_STEPS: usize = 52;
 
 /// How far (degrees) the least transmission angle on the dense sweep may fall below the manifest's
 /// floor before a design is [`Status::BelowFloor`]. The objective holds the floor at the precision
-/// points only (SPEC §7), so a least-squares optimum may dip between them: 0.024 degrees at most
-/// in the committed `transmission` results of round 2. The minimax refinement holds it at every
-/// sweep point.
+/// points only (SPEC §7), so a least-squares optimum may dip between them: 0.033 degrees at most
+/// in the committed `transmission` runs within 0.1 % of the best F. The minimax refinement holds
+/// it at every sweep point.
 pub const FLOOR_TOLERANCE_DEG: f64 = 0.1;
 
 /// The status of a design (SPEC §3, §6), in order of precedence.
