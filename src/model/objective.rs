@@ -163,8 +163,6 @@ pub struct Objective {
     /// `cos(mu_min)`: a transmission angle folded into [0, 90] is at least `mu_min` exactly when
     /// `|cos mu| <= cos(mu_min)`.
     transmission_cos_limit: Option<f64>,
-    /// The floor `mu_min` itself (degrees).
-    min_transmission_deg: Option<f64>,
     track_ratio: f64,
     /// The settings it was made from (the turning directions and the sweep of the metrics).
     settings: ObjectiveSettings,
@@ -194,7 +192,6 @@ impl Objective {
             transmission_cos_limit: settings
                 .min_transmission_deg
                 .map(|deg| deg.to_radians().cos()),
-            min_transmission_deg: settings.min_transmission_deg,
             track_ratio: vehicle.track_ratio(),
             settings: *settings,
         }
@@ -238,7 +235,7 @@ impl Objective {
 
     /// The transmission-angle floor (degrees), if any.
     pub fn min_transmission_deg(&self) -> Option<f64> {
-        self.min_transmission_deg
+        self.settings.min_transmission_deg
     }
 
     /// `kappa`.

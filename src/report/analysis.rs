@@ -624,10 +624,7 @@ impl Summary {
                 correct(&mut pairs);
                 let headline = headline(&groups, &pairs, resolution);
                 ScenarioSummary {
-                    key: Key {
-                        configuration: c.configuration,
-                        sweep: c.sweep.clone(),
-                    },
+                    key: c.key(),
                     f_targets,
                     groups,
                     pairs,
@@ -646,10 +643,7 @@ impl Summary {
                     .clone();
                 let metrics = results.metrics(&run)?;
                 Some(BestDesign {
-                    key: Key {
-                        configuration: c.configuration,
-                        sweep: c.sweep.clone(),
-                    },
+                    key: c.key(),
                     run,
                     metrics,
                 })

@@ -137,10 +137,7 @@ pub fn compare(
         let ga = c.groups.iter().find(|g| g.solver == a);
         let gb = c.groups.iter().find(|g| g.solver == b);
         if let (Some(ga), Some(gb)) = (ga, gb) {
-            let label = super::tables::key_label(&analysis::Key {
-                configuration: c.configuration,
-                sweep: c.sweep.clone(),
-            });
+            let label = super::tables::key_label(&c.key());
             rows.push((label, analysis::pairwise(ga, gb, resolution)));
         }
     }

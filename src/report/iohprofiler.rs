@@ -38,7 +38,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use super::{Results, configuration_of, configuration_slug, design_of};
-use crate::experiment::records::{self, AnytimeRecord, RunRecord};
+use crate::experiment::records::{AnytimeRecord, RunRecord};
 use crate::model::{Configuration, design::N_VARS};
 
 /// The format version written (the JSON layout of IOHexperimenter 0.3.3).
@@ -160,12 +160,7 @@ pub fn export(dir: &Path, out: &Path) -> Result<Exported, String> {
             out.display()
         ));
     }
-    let anytime_path = dir.join("anytime.csv");
-    let anytime_rows: Vec<AnytimeRecord> = if anytime_path.exists() {
-        records::read(&anytime_path)?
-    } else {
-        Vec::new()
-    };
+    let anytime_rows: &[AnytimeRecord] = &results.anytime;
     let mut hits: BTreeMap<usize, Vec<(u64, f64)>> = BTreeMap::new();
     for row in anytime_rows.iter().filter(|r| r.kind == "target") {
         hits.entry(row.run)
@@ -193,13 +188,7 @@ pub fn export(dir: &Path, out: &Path) -> Result<Exported, String> {
             .map_or_else(Vec::new, |r| results.point_of(r).to_vec());
         let k = points.iter().position(|p| *p == point).unwrap_or(0) as u32;
         let id = function_id(c.configuration) + 8 * k;
-        let name = format!(
-            "steering_{}",
-            super::tables::key_slug(&super::analysis::Key {
-                configuration: c.configuration,
-                sweep: c.sweep.clone(),
-            })
-        );
+        let name = format!("steering_{}", super::tables::key_slug(&c.key()));
         for group in &c.groups {
             let folder = out.join(&group.solver);
             let dat_path = format!("data_f{id}_{name}/IOHprofiler_f{id}_DIM{dimension}.dat");
@@ -281,6 +270,7 @@ pub fn export(dir: &Path, out: &Path) -> Result<Exported, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::experiment::records;
 
     fn run(evaluations: u64, objective: f64) -> RunRecord {
         let mut r: RunRecord = csv::Reader::from_reader(

@@ -92,6 +92,16 @@ pub struct ConfigurationResults {
     pub groups: Vec<Group>,
 }
 
+impl ConfigurationResults {
+    /// What the report's rows about these runs are keyed by: the configuration and sweep point.
+    pub fn key(&self) -> analysis::Key {
+        analysis::Key {
+            configuration: self.configuration,
+            sweep: self.sweep.clone(),
+        }
+    }
+}
+
 /// One folder read, before folders are combined.
 struct Folder {
     manifest: Manifest,

@@ -10,7 +10,7 @@
 use plotters::prelude::*;
 
 use super::style::{self, Corner, Look};
-use super::{Chosen, design_label, linear_range};
+use super::{Chosen, design_label, extent, linear_range};
 use crate::model::{Sweep, SweepPoint};
 
 /// Printed height of Figs. 6 and 7 (two panels).
@@ -43,7 +43,7 @@ fn two_panels(
         let (top, bottom) = root.split_vertically(h as i32 / 2);
         for (area, panel) in [top, bottom].iter().zip(&panels) {
             let ys = panel.curves.iter().flat_map(|c| c.2.iter().map(|p| p.1));
-            let (lo, hi) = ys.fold((0.0_f64, 0.0_f64), |(lo, hi), y| (lo.min(y), hi.max(y)));
+            let (lo, hi) = extent(ys.chain([0.0]));
             let (y_lo, y_hi) = linear_range(lo, hi);
             // Headroom for the legend in the upper left: its rows and inset as a fraction of a
             // panel's plotting height (about 250 px).

@@ -5,7 +5,7 @@
 use plotters::prelude::*;
 
 use super::style::{self, Corner, Look};
-use super::{Chosen, Results, design_label, linear_range};
+use super::{Chosen, Results, design_label, extent, linear_range};
 use crate::model::Linkage;
 
 /// Printed height of Fig. 5.
@@ -79,14 +79,9 @@ pub fn figure(results: &Results, chosen: &Chosen<'_>) -> Result<String, String> 
             }
         }
     }
-    let bounds = |v: &[f64]| {
-        v.iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
-                (lo.min(x), hi.max(x))
-            })
-    };
-    let (x_lo, x_hi) = linear_range(bounds(&xs).0, bounds(&xs).1);
-    let (y_lo, y_hi) = linear_range(bounds(&ys).0, bounds(&ys).1);
+    let ((x_lo, x_hi), (y_lo, y_hi)) = (extent(xs), extent(ys));
+    let (x_lo, x_hi) = linear_range(x_lo, x_hi);
+    let (y_lo, y_hi) = linear_range(y_lo, y_hi);
     let title = "Fig. 5: the linkage at three steering angles";
     let subtitle = design_label(chosen);
     // Equal aspect ratio: measure the plotting area once, then widen the shorter data range.

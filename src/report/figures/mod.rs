@@ -44,9 +44,6 @@ pub struct Chosen<'r> {
     pub why: String,
 }
 
-/// The paper's configuration, the default of Figs. 5–7.
-pub const PAPER_CONFIGURATION: [i64; 3] = [-1, -1, -1];
-
 impl Choice {
     /// The run this choice names in `results`, or an error naming the field that names nothing
     /// there (`Ok(None)` when the folder has no runs at all).
@@ -62,7 +59,7 @@ impl Choice {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
-        let paper = Configuration::new(PAPER_CONFIGURATION).expect("signs");
+        let paper = Configuration::PAPER;
         let configuration = match self.configuration {
             Some(c) if present.contains(&c) => c,
             Some(c) => {
@@ -177,10 +174,7 @@ pub fn all(results: &Results, choice: &Choice) -> Result<Vec<(String, String)>, 
     let index = |name: &str| solvers.iter().position(|s| s == name).unwrap_or(0);
     let configurations = results.grouped();
     for c in &configurations {
-        let key = super::analysis::Key {
-            configuration: c.configuration,
-            sweep: c.sweep.clone(),
-        };
+        let key = c.key();
         let slug = super::tables::key_slug(&key);
         // Titles name each swept field by its last part (`track`, not `vehicle.track`) to fit.
         let mut label = super::tables::configuration_label(c.configuration);
@@ -237,17 +231,27 @@ pub fn all(results: &Results, choice: &Choice) -> Result<Vec<(String, String)>, 
 
 /// The subtitle naming the chosen run.
 fn design_label(chosen: &Chosen<'_>) -> String {
-    let mut label = format!(
+    let key = super::analysis::Key {
+        configuration: chosen.configuration,
+        sweep: chosen.sweep.clone(),
+    };
+    format!(
         "{}, replicate {} ({}), t = {}",
         chosen.run.solver,
         chosen.run.replicate,
         chosen.why,
-        super::tables::configuration_label(chosen.configuration)
-    );
-    for (field, value) in &chosen.sweep {
-        label.push_str(&format!(", {field} = {value}"));
-    }
-    label
+        super::tables::key_label(&key)
+    )
+}
+
+/// The least and largest of `values` (`(inf, -inf)` for none): what [`linear_range`] and
+/// [`log_range`] pad.
+fn extent(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    values
+        .into_iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        })
 }
 
 /// A linear range that holds `lo..hi`, padded by 8 %, widened when degenerate.

@@ -8,7 +8,7 @@
 use plotters::prelude::*;
 
 use super::style::{self, Corner};
-use super::{linear_range, log_range};
+use super::{extent, linear_range, log_range};
 
 /// Printed height of a sweep figure.
 const HEIGHT: u32 = 600;
@@ -22,18 +22,14 @@ pub type SweepPoint = (f64, f64, f64);
 /// Best (line) and median (markers) max error against the swept field `name`, one series per
 /// `(label, points)`.
 pub fn field_figure(series: &[(String, Vec<SweepPoint>)], name: &str) -> Result<String, String> {
-    let xs = series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0));
-    let (x_lo, x_hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-        (lo.min(x), hi.max(x))
-    });
+    let (x_lo, x_hi) = extent(series.iter().flat_map(|(_, p)| p.iter().map(|q| q.0)));
     let (x0, x1) = linear_range(x_lo, x_hi);
-    let ys = series
-        .iter()
-        .flat_map(|(_, p)| p.iter().flat_map(|q| [q.1, q.2]))
-        .filter(|y| y.is_finite());
-    let (y_lo, y_hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
-        (lo.min(y), hi.max(y))
-    });
+    let (y_lo, y_hi) = extent(
+        series
+            .iter()
+            .flat_map(|(_, p)| p.iter().flat_map(|q| [q.1, q.2]))
+            .filter(|y| y.is_finite()),
+    );
     let (y0, y1) = log_range(y_lo / 1.3, y_hi * 1.3, FLOOR_DEG);
     let title = format!("Max structural error against {name}");
     let subtitle = "best ok design (line) and median of the ok designs (markers)";
@@ -74,18 +70,9 @@ pub fn field_figure(series: &[(String, Vec<SweepPoint>)], name: &str) -> Result<
 /// Every `ok` design as `(error, transmission)` (grey markers), the non-dominated ones (`front`)
 /// marked and joined in order of transmission.
 pub fn pareto_figure(points: &[(f64, f64)], front: &[bool]) -> Result<String, String> {
-    let (m_lo, m_hi) = points
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p.1), hi.max(p.1))
-        });
+    let (m_lo, m_hi) = extent(points.iter().map(|p| p.1));
     let (x0, x1) = linear_range(m_lo, m_hi);
-    let (e_lo, e_hi) = points
-        .iter()
-        .filter(|p| p.0.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p.0), hi.max(p.0))
-        });
+    let (e_lo, e_hi) = extent(points.iter().map(|p| p.0).filter(|e| e.is_finite()));
     let (y0, y1) = log_range(e_lo / 1.3, e_hi * 1.3, FLOOR_DEG);
     let mut members: Vec<(f64, f64)> = points
         .iter()
