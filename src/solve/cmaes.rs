@@ -326,21 +326,6 @@ impl Descent {
         (self.mueff, self.cc, self.cs, self.c1, self.cmu, self.damps)
     }
 
-    /// The current mean.
-    pub fn mean(&self) -> &[f64] {
-        self.mean.as_slice()
-    }
-
-    /// The current step size.
-    pub fn sigma(&self) -> f64 {
-        self.sigma
-    }
-
-    /// Generations told so far.
-    pub fn generation(&self) -> u64 {
-        self.generation
-    }
-
     /// `lambda` new points `m + sigma B D z`, `z ~ N(0, I)`, one per column of the returned
     /// `n x lambda` matrix, which the descent keeps for [`Descent::tell`]; written over the last
     /// generation's, so a generation allocates nothing.

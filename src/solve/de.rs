@@ -50,7 +50,7 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
-use super::{CANDIDATES, Evaluator, Solver, SolverOutput, StopReason};
+use super::{Evaluator, Solver, SolverOutput, StopReason};
 
 /// The mutant vector (scipy's strategy names; crossover is binomial in all three).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
@@ -430,18 +430,9 @@ impl Solver for De {
         let starts: Vec<Vec<f64>> = starts.iter().map(|z| problem.clamp(z)).collect();
         let mut f = |z: &[f64]| (!evaluator.exhausted()).then(|| evaluator.value(z));
         let last = self.minimize(problem.lower(), problem.upper(), &starts, rng, &mut f);
-        let mut candidates: Vec<Vec<f64>> = evaluator
-            .best()
-            .map(|(_, z)| vec![z.to_vec()])
-            .unwrap_or_default();
-        for (_, z) in last {
-            if candidates.len() >= CANDIDATES {
-                break;
-            }
-            if !candidates.contains(&z) {
-                candidates.push(z);
-            }
-        }
+        // `last` is sorted best first already, so the stable sort keeps its order.
+        let candidates =
+            super::argmin_glue::distinct_candidates(evaluator.best().map(|(_, z)| z), last);
         SolverOutput {
             stop: StopReason::Budget,
             candidates,

@@ -141,6 +141,8 @@ impl Sqp {
         z: Vec<f64>,
     ) -> Refinement {
         let problem = evaluator.problem();
+        // The scales of the step, constant over the run.
+        let ranges = Self::ranges(problem);
         let lin = evaluator.linearize(&z);
         let value = lin.objective;
         let (mut refinement, lin) = self.trust_region(
@@ -152,10 +154,7 @@ impl Sqp {
             |z, lin, radius, merit| {
                 let (u, _) =
                     self.least_squares_step(problem, z, lin, radius, StepMethod::Fastest)?;
-                let d = DVector::from_iterator(
-                    u.len(),
-                    u.iter().zip(Self::ranges(problem)).map(|(u, s)| u * s),
-                );
+                let d = DVector::from_iterator(u.len(), u.iter().zip(&ranges).map(|(u, s)| u * s));
                 let predicted = merit - Self::model_value(problem, lin, &d);
                 Some((u, predicted))
             },
