@@ -52,21 +52,30 @@ fn bench(c: &mut Criterion) {
     let mut evaluator = Evaluator::new(&problem, 100);
     let lin = evaluator.linearize(&z);
     let radius = 0.05;
-    let (_, path) = solver
-        .least_squares_step(&problem, &z, &lin, radius, StepMethod::Fastest)
+    let step = solver
+        .least_squares_step(&problem, &z, &lin, radius, StepMethod::Fastest, &[])
         .expect("a step");
     assert_eq!(
-        path,
+        step.path,
         StepPath::ClosedForm,
         "the bench point's step is interior"
     );
     c.bench_function("sqp step, closed form", |b| {
         b.iter(|| {
-            solver.least_squares_step(&problem, black_box(&z), &lin, radius, StepMethod::Fastest)
+            solver.least_squares_step(
+                &problem,
+                black_box(&z),
+                &lin,
+                radius,
+                StepMethod::Fastest,
+                &[],
+            )
         })
     });
     c.bench_function("sqp step, clarabel QP", |b| {
-        b.iter(|| solver.least_squares_step(&problem, black_box(&z), &lin, radius, StepMethod::Qp))
+        b.iter(|| {
+            solver.least_squares_step(&problem, black_box(&z), &lin, radius, StepMethod::Qp, &[])
+        })
     });
     // Under the floor: a point a short local run reaches from a seeded random start, where the
     // step's QP has binding floor rows.
@@ -74,10 +83,14 @@ fn bench(c: &mut Criterion) {
     let start = floor.random_point(&mut ChaCha8Rng::seed_from_u64(3));
     let z_floor = solver.refine(&mut Evaluator::new(&floor, 400), &start).z;
     let lin_floor = Evaluator::new(&floor, 100).linearize(&z_floor);
-    let (_, path) = solver
-        .least_squares_step(&floor, &z_floor, &lin_floor, 0.1, StepMethod::Fastest)
+    let step = solver
+        .least_squares_step(&floor, &z_floor, &lin_floor, 0.1, StepMethod::Fastest, &[])
         .expect("a step");
-    assert_eq!(path, StepPath::Qp, "the floor binds at the bench point");
+    assert_eq!(
+        step.path,
+        StepPath::Qp,
+        "the floor binds at the bench point"
+    );
     c.bench_function(
         "sqp step under the floor, QP by constraint generation",
         |b| {
@@ -88,6 +101,7 @@ fn bench(c: &mut Criterion) {
                     &lin_floor,
                     0.1,
                     StepMethod::Qp,
+                    &[],
                 )
             })
         },
@@ -100,6 +114,7 @@ fn bench(c: &mut Criterion) {
                 &lin_floor,
                 0.1,
                 StepMethod::QpEveryRow,
+                &[],
             )
         })
     });

@@ -272,6 +272,15 @@ fn settings_are_checked_at_their_edges() {
         ("abandon_radius", Box::new(|s| s.abandon_radius = 0.11)),
         ("stall_radius", Box::new(|s| s.stall_radius = -1e-12)),
         ("stall_radius", Box::new(|s| s.stall_radius = 0.11)),
+        (
+            "abandon_progress",
+            Box::new(|s| s.abandon_progress = -1e-12),
+        ),
+        ("abandon_progress", Box::new(|s| s.abandon_progress = 1.0)),
+        (
+            "abandon_progress",
+            Box::new(|s| s.abandon_progress = f64::NAN),
+        ),
         ("abandon_margin", Box::new(|s| s.abandon_margin = -1e-12)),
         (
             "abandon_margin",
@@ -295,6 +304,9 @@ fn settings_are_checked_at_their_edges() {
         Box::new(|s| s.abandon_radius = 0.0),
         Box::new(|s| s.abandon_radius = 0.1),
         Box::new(|s| s.abandon_margin = 0.0),
+        Box::new(|s| s.abandon_progress = 0.0),
+        Box::new(|s| s.abandon_progress = 0.999),
+        Box::new(|s| s.abandon_window = 0),
         Box::new(|s| s.stall_radius = 0.0),
         Box::new(|s| s.stall_radius = 0.1),
     ];
@@ -406,7 +418,7 @@ fn minimax_over_both_turns_lowers_the_worse_direction() {
 #[test]
 fn closed_form_step_agrees_with_the_qp() {
     use nalgebra::{DMatrix, DVector};
-    use steerbench::solve::sqp::{StepMethod, StepPath};
+    use steerbench::solve::sqp::{LeastSquaresStep, StepMethod, StepPath};
     let problem = paper_problem();
     let solver = sqp(SqpObjective::LeastSquares);
     let mu = solver.settings.regularization;
@@ -428,15 +440,19 @@ fn closed_form_step_agrees_with_the_qp() {
         let radius = [0.3, 0.1, 0.01, 1e-3][trial % 4];
         let mut evaluator = Evaluator::new(&problem, 100);
         let lin = evaluator.linearize(&z);
-        let Some((closed, StepPath::ClosedForm)) =
-            solver.least_squares_step(&problem, &z, &lin, radius, StepMethod::Fastest)
+        let Some(LeastSquaresStep {
+            u: closed,
+            path: StepPath::ClosedForm,
+            ..
+        }) = solver.least_squares_step(&problem, &z, &lin, radius, StepMethod::Fastest, &[])
         else {
             continue;
         };
-        let (qp, path) = solver
-            .least_squares_step(&problem, &z, &lin, radius, StepMethod::QpEveryRow)
+        let reference = solver
+            .least_squares_step(&problem, &z, &lin, radius, StepMethod::QpEveryRow, &[])
             .expect("clarabel solves it");
-        assert_eq!(path, StepPath::Qp);
+        assert_eq!(reference.path, StepPath::Qp);
+        let qp = reference.u;
         let js = DMatrix::from_fn(21, 6, |k, j| lin.linearization.jacobian[(k, j)] * ranges[j]);
         let r = lin.linearization.residuals.rows(0, 21).into_owned();
         let q = |u: &[f64]| {
@@ -503,4 +519,74 @@ fn stall_radius_saves_qps_without_moving_the_result() {
         "{steps_stalling} QPs with stall_radius, {steps_shrinking} without"
     );
     println!("{steps_stalling} QPs with stall_radius, {steps_shrinking} without");
+}
+
+/// `abandon_window` stops local runs that crawl far above the best, and only those: on the paper's
+/// problem in configuration (1, -1, 1), where about one local run in 100 crawls along the assembly
+/// boundary for thousands of steps, local runs from 100 seeded random starts, each after the evaluator has met a good design (F = 9.0e-4, an
+/// `sqp` optimum of this configuration), are run with the window and without it
+/// (`abandon_window = 0`). One or more are abandoned (not converged, budget left, after at least
+/// a window of steps); every abandoned run was, without the window, still more than 1 % above the best when it
+/// ended (the window cost nothing on these starts); and the window saves most of the steps.
+#[test]
+fn abandon_window_stops_only_runs_that_crawl_far_above_the_best() {
+    let configuration = Configuration::new([1, -1, 1]).expect("signs");
+    let problem = Problem::new(
+        paper_objective(configuration),
+        &LOWER,
+        &UPPER,
+        &BTreeMap::new(),
+    );
+    let good = run(
+        &sqp(SqpObjective::LeastSquares),
+        &problem,
+        20_000,
+        &mut rng(1),
+    );
+    let good_z = problem.free_part(&good.design);
+    let windowed = sqp(SqpObjective::LeastSquares);
+    let unwindowed = Sqp {
+        settings: SqpSettings {
+            abandon_window: 0,
+            ..SqpSettings::default()
+        },
+    };
+    let (mut abandoned, mut steps_windowed, mut steps_unwindowed) = (0, 0, 0);
+    for seed in 100..200 {
+        let start = problem.random_point(&mut rng(seed));
+        let local = |solver: &Sqp| {
+            let mut evaluator = Evaluator::new(&problem, 100_000);
+            let best = evaluator.value(&good_z);
+            let local = solver.refine(&mut evaluator, &start);
+            let exhausted = evaluator.exhausted();
+            (local, best, exhausted)
+        };
+        let (a, best, a_exhausted) = local(&windowed);
+        let (b, _, _) = local(&unwindowed);
+        assert!(best < 9.1e-4, "the good design's F is {best}");
+        steps_windowed += a.steps;
+        steps_unwindowed += b.steps;
+        if !a.converged && !a_exhausted && a.steps < b.steps {
+            abandoned += 1;
+            assert!(
+                a.steps >= 50,
+                "seed {seed}: abandoned after {} steps",
+                a.steps
+            );
+            assert!(
+                a.value > best * 1.01 && b.value > best * 1.01,
+                "seed {seed}: abandoned at F {} though the run ends at {} (best {best})",
+                a.value,
+                b.value
+            );
+        }
+    }
+    assert!(abandoned >= 1, "no run abandoned");
+    assert!(
+        2 * steps_windowed < steps_unwindowed,
+        "{steps_windowed} steps with the window, {steps_unwindowed} without"
+    );
+    println!(
+        "{abandoned} abandoned; {steps_windowed} steps with the window, {steps_unwindowed} without"
+    );
 }

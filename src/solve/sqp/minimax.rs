@@ -225,7 +225,7 @@ impl Sqp {
             extra.push((plus, -eps[k]));
             extra.push((minus, eps[k]));
         }
-        let v = self.solve_qp(&data, &p, &q, &extra, &[], false)?;
+        let v = self.solve_qp(&data, &p, &q, &extra, &[], false)?.v;
         let u = v[..n].to_vec();
         let model_max = active
             .iter()

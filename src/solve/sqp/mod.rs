@@ -122,7 +122,7 @@ mod minimax;
 mod qp;
 mod trust_region;
 
-pub use least_squares::{StepMethod, StepPath};
+pub use least_squares::{LeastSquaresStep, StepMethod, StepPath};
 
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
@@ -196,6 +196,19 @@ pub struct SqpSettings {
     /// The relative margin by which a local run must trail the best `F` to be abandoned
     /// (default 0.01; finite, `>= 0`).
     pub abandon_margin: f64,
+    /// Cheap restarts (`least_squares` only): a local run whose `F` fell by less than
+    /// `abandon_progress` (relative) over its last `abandon_window` steps while it is still
+    /// above the best `F` by more than `abandon_margin` is abandoned for the next start (default
+    /// 50; 0 never abandons so). Such runs crawl along the boundary of the region where the
+    /// linkage assembles: the linearized assembly constraint keeps each step tangent to it, the
+    /// curved boundary limits the region to small steps, and on `paper` (-1, -1, 1), (-1, 1, 1),
+    /// (1, -1, 1), (1, 1, 1) and (1, 1, -1) (four replicates each, 1e5 evaluations) the steps
+    /// after that point were 42 % of all steps and 69 % of the QPs, and 3 of those 4671 local
+    /// runs ended within 0.1 % of the best `F` found by then.
+    pub abandon_window: usize,
+    /// The relative fall of `F` over `abandon_window` steps below which a run crawls (default
+    /// 0.02; in `[0, 1)`).
+    pub abandon_progress: f64,
     /// A stalled step (`least_squares` only): once the trust region is smaller than this, a QP
     /// step on the region's boundary whose predicted reduction is not positive ends the local
     /// run as converged instead of shrinking the region down to `min_radius` (default 1e-3; in
@@ -226,6 +239,8 @@ impl Default for SqpSettings {
             exchange_band: 0.5,
             abandon_radius: 1e-3,
             abandon_margin: 0.01,
+            abandon_window: 50,
+            abandon_progress: 0.02,
             stall_radius: 1e-3,
         }
     }
@@ -320,6 +335,12 @@ impl SqpSettings {
             s.abandon_margin,
             s.abandon_margin >= 0.0,
             "non-negative",
+        )?;
+        check(
+            "abandon_progress",
+            s.abandon_progress,
+            s.abandon_progress >= 0.0 && s.abandon_progress < 1.0,
+            "in [0, 1)",
         )?;
         check(
             "regularization",

@@ -30,6 +30,20 @@ pub(super) const ROW_TOLERANCE: f64 = 1e-9;
 /// module docs, "Constraint generation").
 const ROWS_ADDED: usize = 10;
 
+/// A row binds at a QP's solution when its left-hand side is within this times `1 + |b|` of the
+/// right-hand side `b` (clarabel's gap and feasibility tolerances are 1e-8).
+const BINDING_TOLERANCE: f64 = 1e-7;
+
+/// The solution of one step's QP.
+pub(super) struct QpSolution {
+    /// `v = (u, extra variables..., sigma)`.
+    pub(super) v: Vec<f64>,
+    /// The constraint rows (indices into [`StepData::rows`]) that bind at `v`: the working set
+    /// to start the next QP of the same local run from (its active set changes little from step
+    /// to step).
+    pub(super) binding: Vec<usize>,
+}
+
 impl Sqp {
     /// Bounds of `u` and the normalized, targeted constraint rows at `z`.
     pub(super) fn step_data(
@@ -105,11 +119,12 @@ impl Sqp {
 
     /// Solves `min 1/2 v' P v + q' v` subject to the bound rows on `u`, `extra` rows
     /// `E v <= e` and the constraint rows with the slack, where `v = (u, extra variables..., sigma)`
-    /// with `sigma` the last variable. Returns `v`, or `None` when clarabel does not solve it.
+    /// with `sigma` the last variable. Returns `v` with the rows that bind there, or `None` when
+    /// clarabel does not solve it.
     ///
     /// By constraint generation (module docs, "Constraint generation"): clarabel solves the QP
     /// with a working set of the constraint rows only, starting from the first [`ROWS_ADDED`] of
-    /// `initial` (rows the caller expects to bind, the most violated first) or, when that is
+    /// `initial` (rows the caller expects to bind, the likeliest first) or, when that is
     /// empty, the [`ROWS_ADDED`] rows `u = 0` violates most; after each solve the (at most
     /// [`ROWS_ADDED`]) rows violated most at its solution, by more than [`ROW_TOLERANCE`], join
     /// the set for another solve, until none is. With `every_row`, one QP with every row that
@@ -122,17 +137,26 @@ impl Sqp {
         extra: &[(Vec<f64>, f64)],
         initial: &[usize],
         every_row: bool,
-    ) -> Option<Vec<f64>> {
+    ) -> Option<QpSolution> {
         let n = data.lower.len();
         let sigma = q.len() - 1;
         let candidates = Self::rows_that_can_bind(data);
-        if every_row {
-            return self.solve_with_rows(data, p_upper, q, extra, &candidates);
-        }
         let violation = |i: usize, v: &[f64]| {
             let lhs: f64 = (0..n).map(|j| data.rows[(i, j)] * v[j]).sum::<f64>() - v[sigma];
             (lhs - data.rhs[i]) / (1.0 + data.rhs[i].abs())
         };
+        let solution = |v: Vec<f64>, set: &[usize]| {
+            let binding = set
+                .iter()
+                .copied()
+                .filter(|&i| violation(i, &v) >= -BINDING_TOLERANCE)
+                .collect();
+            QpSolution { v, binding }
+        };
+        if every_row {
+            let v = self.solve_with_rows(data, p_upper, q, extra, &candidates)?;
+            return Some(solution(v, &candidates));
+        }
         let mut in_set = vec![false; data.rows.nrows()];
         let add = |in_set: &mut Vec<bool>, rows: &[usize], v: &[f64]| {
             let mut worst: Vec<(f64, usize)> = rows
@@ -159,7 +183,7 @@ impl Sqp {
             let set: Vec<usize> = candidates.iter().copied().filter(|&i| in_set[i]).collect();
             let v = self.solve_with_rows(data, p_upper, q, extra, &set)?;
             if !add(&mut in_set, &candidates, &v) {
-                return Some(v);
+                return Some(solution(v, &set));
             }
         }
     }
@@ -328,10 +352,13 @@ mod tests {
             q.push(solver.settings.slack_penalty);
             let reference = solver
                 .solve_qp(&data, &p, &q, &[], &[], true)
-                .expect("clarabel solves it");
+                .expect("clarabel solves it")
+                .v;
             let generated = solver
                 .solve_qp(&data, &p, &q, &[], &[], false)
                 .expect("clarabel solves it");
+            let binding_rows = generated.binding.clone();
+            let generated = generated.v;
             // The objective with the slack clamped at zero (clarabel leaves an unused slack about
             // 1e-11 either side of it, far inside its feasibility tolerance 1e-8).
             let price = solver.settings.slack_penalty;
@@ -350,6 +377,21 @@ mod tests {
                 (f_ref - f_gen).abs() <= tolerance,
                 "trial {trial}: objective {f_gen:e} (generated) vs {f_ref:e} (every row)"
             );
+            // A working set started from other rows (those that bind at the solution, as the
+            // next step of a local run starts, or rows spread over the whole list) ends at a
+            // solution of the same QP.
+            let spread: Vec<usize> = (0..data.rows.nrows()).rev().step_by(7).collect();
+            for initial in [binding_rows, spread] {
+                let again = solver
+                    .solve_qp(&data, &p, &q, &[], &initial, false)
+                    .expect("clarabel solves it")
+                    .v;
+                let f_again = objective(&again);
+                assert!(
+                    (f_ref - f_again).abs() <= tolerance,
+                    "trial {trial}: objective {f_again:e} from working set {initial:?} vs {f_ref:e}"
+                );
+            }
             let sigma = generated[n];
             for r in 0..data.rows.nrows() {
                 let lhs: f64 = (0..n).map(|j| data.rows[(r, j)] * generated[j]).sum();

@@ -1,5 +1,7 @@
 //! The trust-region loop shared by both objectives (the acceptance rules of the module docs).
 
+use std::collections::VecDeque;
+
 use super::{Refinement, Sqp};
 use crate::solve::Evaluator;
 
@@ -9,10 +11,12 @@ impl Sqp {
     /// and returns the scaled step with its predicted reduction of the merit (`None` when clarabel
     /// fails); `merit_of(trial, F)` is the merit of a trial point; `linearize` makes the state at
     /// an accepted point (counting its evaluations). With `abandon`, the run stops early (not
-    /// converged) once its region is smaller than `abandon_radius` while its merit is still above
-    /// the evaluator's best `F` by more than `abandon_margin` (relative): it is settling into a
-    /// local optimum that cannot beat the best, and the budget is better spent on a restart; and
-    /// a step that stalls below `stall_radius` (its settings doc) ends the run as converged.
+    /// converged) while its merit is still above the evaluator's best `F` by more than
+    /// `abandon_margin` (relative) once its region is smaller than `abandon_radius` (it is
+    /// settling into a local optimum that cannot beat the best) or once its merit fell by less
+    /// than `abandon_progress` (relative) over the last `abandon_window` steps (it crawls); the
+    /// budget is better spent on a restart. And a step that stalls below `stall_radius` (its
+    /// settings doc) ends the run as converged.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn trust_region<S>(
         &self,
@@ -21,7 +25,7 @@ impl Sqp {
         mut value: f64,
         mut merit: f64,
         mut state: S,
-        step: impl Fn(&[f64], &S, f64, f64) -> Option<(Vec<f64>, f64)>,
+        mut step: impl FnMut(&[f64], &S, f64, f64) -> Option<(Vec<f64>, f64)>,
         merit_of: impl Fn(&[f64], f64) -> f64,
         linearize: impl Fn(&mut Evaluator<'_>, &[f64]) -> S,
         abandon: bool,
@@ -33,6 +37,9 @@ impl Sqp {
         let mut steps = 0;
         let mut converged = false;
         let mut current = Some(state);
+        // The merit after each of the last `abandon_window` steps and before them.
+        let mut history = VecDeque::with_capacity(settings.abandon_window + 1);
+        history.push_back(merit);
         while !evaluator.exhausted() {
             let Some(at) = current.as_ref() else {
                 // A step was accepted: linearize there.
@@ -94,8 +101,17 @@ impl Sqp {
             if accepted {
                 current = None;
             }
+            if settings.abandon_window > 0 {
+                if history.len() > settings.abandon_window {
+                    history.pop_front();
+                }
+                history.push_back(merit);
+            }
+            let crawls = settings.abandon_window > 0
+                && history.len() > settings.abandon_window
+                && history[0] - merit < settings.abandon_progress * merit.abs();
             if abandon
-                && radius < settings.abandon_radius
+                && (radius < settings.abandon_radius || crawls)
                 && evaluator
                     .best()
                     .is_some_and(|(best, _)| merit > best + settings.abandon_margin * best.abs())
