@@ -167,8 +167,13 @@ pub fn execute(manifest: &Manifest, options: &RunOptions) -> Result<Summary, Run
         .build()
         .map_err(|e| RunError::Io(format!("cannot start {threads} threads: {e}")))?;
     let evaluations: Vec<u64> = pool.install(|| {
+        // One job per run (`with_max_len(1)`): rayon otherwise hands each thread a contiguous
+        // chunk of runs it cannot split once started, and a chunk of slow `sqp` runs at the end
+        // of the plan left one of two cores idle for a fifth of `symmetric`. Results do not depend
+        // on the order.
         pending
             .par_iter()
+            .with_max_len(1)
             .map(|run| {
                 let (record, trace, anytime) = execute_run(manifest, run);
                 write_run(&partial, manifest, run, &record, &trace, &anytime)?;

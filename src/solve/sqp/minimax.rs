@@ -154,6 +154,9 @@ struct State {
     scaled_errors: DMatrix<f64>,
     /// The sweep's constraints and their Jacobian (free columns), in the form `qp.rs` takes.
     constraints: FreeLinearization,
+    /// The problem whose precision points are the sweep's constraint angles (what `step_data`
+    /// reads the rows' normalization from), built once per point rather than once per QP.
+    sweep_problem: Problem,
 }
 
 impl Sqp {
@@ -175,28 +178,32 @@ impl Sqp {
         for (j, s) in Self::ranges(problem).iter().enumerate() {
             error_gradients.column_mut(j).scale_mut(*s);
         }
+        let angles = constraint_angles_deg(problem.objective(), &point.sweep);
         State {
             scaled_errors: error_gradients,
             constraints: FreeLinearization {
                 objective: point.value,
                 linearization,
             },
+            sweep_problem: problem.with_objective(problem.objective().at_angles(&angles)),
         }
     }
 
-    /// The step at `point` within `radius`: the scaled step, the model max over the active set
-    /// and the model merit, or `None` when clarabel does not solve the QP.
+    /// The step at `point` within `radius`: the scaled step, the model max over the active set,
+    /// the model merit and the constraint rows that bind at the step, or `None` when clarabel
+    /// does not solve the QP. `binding` are the rows that bound the run's previous QP (its
+    /// working set starts from them, as in least squares: `least_squares.rs`, "The QP's working
+    /// set").
     fn exchange_step(
         &self,
         problem: &Problem,
         point: &Assessed,
         state: &State,
         radius: f64,
-    ) -> Option<(Vec<f64>, f64, f64)> {
+        binding: &[usize],
+    ) -> Option<(Vec<f64>, f64, f64, Vec<usize>)> {
         let n = point.z.len();
-        let angles = constraint_angles_deg(problem.objective(), &point.sweep);
-        let sweep_problem = problem.with_objective(problem.objective().at_angles(&angles));
-        let data = self.step_data(&sweep_problem, &point.z, &state.constraints, radius);
+        let data = self.step_data(&state.sweep_problem, &point.z, &state.constraints, radius);
         let active = active_set(&point.sweep, self.settings.exchange_band);
         let eps: Vec<f64> = active
             .iter()
@@ -225,7 +232,8 @@ impl Sqp {
             extra.push((plus, -eps[k]));
             extra.push((minus, eps[k]));
         }
-        let v = self.solve_qp(&data, &p, &q, &extra, &[], false)?.v;
+        let solution = self.solve_qp(&data, &p, &q, &extra, binding, false)?;
+        let v = solution.v;
         let u = v[..n].to_vec();
         let model_max = active
             .iter()
@@ -249,6 +257,7 @@ impl Sqp {
             u,
             model_max,
             model_max + self.settings.violation_price * violation,
+            solution.binding,
         ))
     }
 
@@ -269,11 +278,12 @@ impl Sqp {
             return (best, point);
         }
         let mut radius = settings.initial_radius;
+        let mut binding = Vec::new();
         'outer: while !evaluator.exhausted() {
             let state = self.minimax_state(evaluator, &point);
             while !evaluator.exhausted() {
-                let Some((u, model_max, model_merit)) =
-                    self.exchange_step(problem, &point, &state, radius)
+                let Some((u, model_max, model_merit, bound)) =
+                    self.exchange_step(problem, &point, &state, radius, &binding)
                 else {
                     radius *= settings.shrink;
                     if radius < settings.min_radius {
@@ -281,6 +291,7 @@ impl Sqp {
                     }
                     continue;
                 };
+                binding = bound;
                 point.gap = point.sweep.max_abs_deg - model_max;
                 if let Some(b) = best.as_mut().filter(|b| b.z == point.z) {
                     b.gap = point.gap;

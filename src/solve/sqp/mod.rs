@@ -204,7 +204,10 @@ pub struct SqpSettings {
     /// curved boundary limits the region to small steps, and on `paper` (-1, -1, 1), (-1, 1, 1),
     /// (1, -1, 1), (1, 1, 1) and (1, 1, -1) (four replicates each, 1e5 evaluations) the steps
     /// after that point were 42 % of all steps and 69 % of the QPs, and 3 of those 4671 local
-    /// runs ended within 0.1 % of the best `F` found by then.
+    /// runs ended within 0.1 % of the best `F` found by then. A run that crawls inside a region
+    /// smaller than `abandon_radius` is abandoned even when it holds the best `F` (keeping it):
+    /// on `symmetric` (-1, 1, -1) one run's first local run crawled at a radius of 1e-7 through
+    /// the whole budget, ending at F = 5.39 where every other run found 0.0144.
     pub abandon_window: usize,
     /// The relative fall of `F` over `abandon_window` steps below which a run crawls (default
     /// 0.02; in `[0, 1)`).

@@ -11,12 +11,13 @@ impl Sqp {
     /// and returns the scaled step with its predicted reduction of the merit (`None` when clarabel
     /// fails); `merit_of(trial, F)` is the merit of a trial point; `linearize` makes the state at
     /// an accepted point (counting its evaluations). With `abandon`, the run stops early (not
-    /// converged) while its merit is still above the evaluator's best `F` by more than
-    /// `abandon_margin` (relative) once its region is smaller than `abandon_radius` (it is
-    /// settling into a local optimum that cannot beat the best) or once its merit fell by less
-    /// than `abandon_progress` (relative) over the last `abandon_window` steps (it crawls); the
-    /// budget is better spent on a restart. And a step that stalls below `stall_radius` (its
-    /// settings doc) ends the run as converged.
+    /// converged) when two of these hold: its merit is above the evaluator's best `F` by more
+    /// than `abandon_margin` (relative; it cannot beat the best), its region is smaller than
+    /// `abandon_radius` (it is settling), its merit fell by less than `abandon_progress`
+    /// (relative) over the last `abandon_window` steps (it crawls). A run that holds the best is
+    /// so abandoned only when it crawls in a small region, where it keeps what it found (the
+    /// evaluator's best is the result) and the rest of the budget is better spent on restarts.
+    /// And a step that stalls below `stall_radius` (its settings doc) ends the run as converged.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn trust_region<S>(
         &self,
@@ -110,12 +111,11 @@ impl Sqp {
             let crawls = settings.abandon_window > 0
                 && history.len() > settings.abandon_window
                 && history[0] - merit < settings.abandon_progress * merit.abs();
-            if abandon
-                && (radius < settings.abandon_radius || crawls)
-                && evaluator
-                    .best()
-                    .is_some_and(|(best, _)| merit > best + settings.abandon_margin * best.abs())
-            {
+            let small = radius < settings.abandon_radius;
+            let behind = evaluator
+                .best()
+                .is_some_and(|(best, _)| merit > best + settings.abandon_margin * best.abs());
+            if abandon && ((behind && (small || crawls)) || (small && crawls)) {
                 break;
             }
         }
