@@ -281,6 +281,8 @@ fn settings_are_checked_at_their_edges() {
             "abandon_progress",
             Box::new(|s| s.abandon_progress = f64::NAN),
         ),
+        ("stall_progress", Box::new(|s| s.stall_progress = -1e-12)),
+        ("stall_progress", Box::new(|s| s.stall_progress = 1.0)),
         ("abandon_margin", Box::new(|s| s.abandon_margin = -1e-12)),
         (
             "abandon_margin",
@@ -307,6 +309,7 @@ fn settings_are_checked_at_their_edges() {
         Box::new(|s| s.abandon_progress = 0.0),
         Box::new(|s| s.abandon_progress = 0.999),
         Box::new(|s| s.abandon_window = 0),
+        Box::new(|s| s.stall_progress = 0.0),
         Box::new(|s| s.stall_radius = 0.0),
         Box::new(|s| s.stall_radius = 0.1),
     ];
@@ -588,5 +591,51 @@ fn abandon_window_stops_only_runs_that_crawl_far_above_the_best() {
     );
     println!(
         "{abandoned} abandoned; {steps_windowed} steps with the window, {steps_unwindowed} without"
+    );
+}
+
+/// `stall_progress` restarts a local run that stalls while it holds the best `F`: in the
+/// committed `symmetric` experiment (e = 0, both turns), configuration (-1, 1, -1), replicate 18
+/// (its seed below), the first local run crawled at a trust-region radius of about 1e-7 for the
+/// whole budget and the run reported F = 5.39 (unassembled), where every other replicate found
+/// F = 0.0144166. With the setting the same seed finds that optimum; without it
+/// (`stall_progress = 0`) the run still stalls.
+#[test]
+fn stall_progress_restarts_a_run_that_stalls_holding_the_best() {
+    use steerbench::model::{Objective, ObjectiveSettings, Turns, Vehicle};
+    let settings = ObjectiveSettings {
+        turns: Turns::Both,
+        ..ObjectiveSettings::default()
+    };
+    let configuration = Configuration::new([-1, 1, -1]).expect("signs");
+    let objective = Objective::new(Vehicle::default(), &settings, configuration);
+    let problem = Problem::new(objective, &LOWER, &UPPER, &BTreeMap::from([(4, 0.0)]));
+    let seed = 9_511_522_374_424_269_571;
+    let restarting = run(
+        &sqp(SqpObjective::LeastSquares),
+        &problem,
+        100_000,
+        &mut rng(seed),
+    );
+    let stalling = run(
+        &Sqp {
+            settings: SqpSettings {
+                stall_progress: 0.0,
+                ..SqpSettings::default()
+            },
+        },
+        &problem,
+        100_000,
+        &mut rng(seed),
+    );
+    assert!(
+        (restarting.objective - 0.014416466).abs() < 1e-8,
+        "F = {} with stall_progress",
+        restarting.objective
+    );
+    assert!(
+        stalling.objective > 5.0,
+        "F = {} without stall_progress: the run no longer stalls, so this test shows nothing",
+        stalling.objective
     );
 }

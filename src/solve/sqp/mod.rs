@@ -50,8 +50,13 @@
 //! is stationary), or (`least_squares`) when the region is below `stall_radius` and a step on its
 //! boundary predicts no reduction at all (the step stalls: the linearized constraints cannot be
 //! met with their margin, and a smaller region only repeats that, one QP per shrink, down to
-//! `min_radius`; on `transmission` (1, -1, -1) about a quarter of all QPs were such shrinks). Then the solver restarts from the next start handed in (up to `starts` of
-//! them), then from random points drawn from the run's generator, until the budget is spent.
+//! `min_radius`; on `transmission` (1, -1, -1) about a quarter of all QPs were such shrinks).
+//! A least-squares local run is abandoned (cheap restarts; the `abandon_*` settings) when its `F`
+//! trails the best found by more than `abandon_margin` and either its region is below
+//! `abandon_radius` or its `F` fell by less than `abandon_progress` over the last
+//! `abandon_window` steps; or when it has stalled in a region below `abandon_radius` (its `F`
+//! fell by less than `stall_progress` over the window) whatever the best. Then the solver restarts from the next start handed in (up to `starts` of them), then
+//! from random points drawn from the run's generator, until the budget is spent.
 //! In `minimax` mode each start is first refined by `least_squares` (the smooth problem, whose
 //! optimum is a good start for the nonsmooth one) and then by the exchange.
 //!
@@ -204,14 +209,21 @@ pub struct SqpSettings {
     /// curved boundary limits the region to small steps, and on `paper` (-1, -1, 1), (-1, 1, 1),
     /// (1, -1, 1), (1, 1, 1) and (1, 1, -1) (four replicates each, 1e5 evaluations) the steps
     /// after that point were 42 % of all steps and 69 % of the QPs, and 3 of those 4671 local
-    /// runs ended within 0.1 % of the best `F` found by then. A run that crawls inside a region
-    /// smaller than `abandon_radius` is abandoned even when it holds the best `F` (keeping it):
-    /// on `symmetric` (-1, 1, -1) one run's first local run crawled at a radius of 1e-7 through
-    /// the whole budget, ending at F = 5.39 where every other run found 0.0144.
+    /// runs ended within 0.1 % of the best `F` found by then.
     pub abandon_window: usize,
     /// The relative fall of `F` over `abandon_window` steps below which a run crawls (default
     /// 0.02; in `[0, 1)`).
     pub abandon_progress: f64,
+    /// A stalled run (`least_squares` only): a local run whose region is smaller than
+    /// `abandon_radius` and whose `F` fell by less than this (relative) over its last
+    /// `abandon_window` steps is abandoned even when it holds the best `F`, which it keeps
+    /// (default 1e-4; in `[0, 1)`; 0 never). On `symmetric` (-1, 1, -1) one run's first local
+    /// run crawled at a radius of 1e-7, its `F` falling by about 2e-6 per 50 steps, through the
+    /// whole budget, ending at F = 5.39 where every other run found 0.0144; runs that still
+    /// converge slowly to the best, as on `paper-fore-aft` (-1, -1, -1) at a radius of 4e-4, fall
+    /// by about 2 % per 50 steps (abandoning them at `abandon_progress` cost 6 of 30 `ga+sqp`
+    /// successes there).
+    pub stall_progress: f64,
     /// A stalled step (`least_squares` only): once the trust region is smaller than this, a QP
     /// step on the region's boundary whose predicted reduction is not positive ends the local
     /// run as converged instead of shrinking the region down to `min_radius` (default 1e-3; in
@@ -244,6 +256,7 @@ impl Default for SqpSettings {
             abandon_margin: 0.01,
             abandon_window: 50,
             abandon_progress: 0.02,
+            stall_progress: 1e-4,
             stall_radius: 1e-3,
         }
     }
@@ -343,6 +356,12 @@ impl SqpSettings {
             "abandon_progress",
             s.abandon_progress,
             s.abandon_progress >= 0.0 && s.abandon_progress < 1.0,
+            "in [0, 1)",
+        )?;
+        check(
+            "stall_progress",
+            s.stall_progress,
+            s.stall_progress >= 0.0 && s.stall_progress < 1.0,
             "in [0, 1)",
         )?;
         check(

@@ -11,12 +11,13 @@ impl Sqp {
     /// and returns the scaled step with its predicted reduction of the merit (`None` when clarabel
     /// fails); `merit_of(trial, F)` is the merit of a trial point; `linearize` makes the state at
     /// an accepted point (counting its evaluations). With `abandon`, the run stops early (not
-    /// converged) when two of these hold: its merit is above the evaluator's best `F` by more
-    /// than `abandon_margin` (relative; it cannot beat the best), its region is smaller than
-    /// `abandon_radius` (it is settling), its merit fell by less than `abandon_progress`
-    /// (relative) over the last `abandon_window` steps (it crawls). A run that holds the best is
-    /// so abandoned only when it crawls in a small region, where it keeps what it found (the
-    /// evaluator's best is the result) and the rest of the budget is better spent on restarts.
+    /// converged) when its merit is above the evaluator's best `F` by more than
+    /// `abandon_margin` (relative; it cannot beat the best) and either its region is smaller
+    /// than `abandon_radius` (it is settling) or its merit fell by less than `abandon_progress`
+    /// (relative) over the last `abandon_window` steps (it crawls); or, whatever the best, when
+    /// its region is smaller than `abandon_radius` and its merit fell by less than
+    /// `stall_progress` over the window (it has stalled; it keeps what it found, the evaluator's
+    /// best being the result, and the rest of the budget is better spent on restarts).
     /// And a step that stalls below `stall_radius` (its settings doc) ends the run as converged.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn trust_region<S>(
@@ -108,14 +109,16 @@ impl Sqp {
                 }
                 history.push_back(merit);
             }
-            let crawls = settings.abandon_window > 0
-                && history.len() > settings.abandon_window
-                && history[0] - merit < settings.abandon_progress * merit.abs();
+            // The relative fall of the merit over the window (none until it is full).
+            let fall = (settings.abandon_window > 0 && history.len() > settings.abandon_window)
+                .then(|| (history[0] - merit) / merit.abs().max(f64::MIN_POSITIVE));
+            let crawls = fall.is_some_and(|f| f < settings.abandon_progress);
+            let stalled = fall.is_some_and(|f| f < settings.stall_progress);
             let small = radius < settings.abandon_radius;
             let behind = evaluator
                 .best()
                 .is_some_and(|(best, _)| merit > best + settings.abandon_margin * best.abs());
-            if abandon && ((behind && (small || crawls)) || (small && crawls)) {
+            if abandon && ((behind && (small || crawls)) || (small && stalled)) {
                 break;
             }
         }
