@@ -54,8 +54,8 @@
 //! A least-squares local run is abandoned (cheap restarts; the `abandon_*` settings) when its `F`
 //! trails the best found by more than `abandon_margin` and either its region is below
 //! `abandon_radius` or its `F` fell by less than `abandon_progress` over the last
-//! `abandon_window` steps; or when it has stalled in a region below `abandon_radius` (its `F`
-//! fell by less than `stall_progress` over the window) whatever the best. Then the solver restarts from the next start handed in (up to `starts` of them), then
+//! `abandon_window` steps; or when it has stalled (its `F` fell by less than `stall_progress`
+//! over the window) whatever the best. Then the solver restarts from the next start handed in (up to `starts` of them), then
 //! from random points drawn from the run's generator, until the budget is spent.
 //! In `minimax` mode each start is first refined by `least_squares` (the smooth problem, whose
 //! optimum is a good start for the nonsmooth one) and then by the exchange.
@@ -214,15 +214,16 @@ pub struct SqpSettings {
     /// The relative fall of `F` over `abandon_window` steps below which a run crawls (default
     /// 0.02; in `[0, 1)`).
     pub abandon_progress: f64,
-    /// A stalled run (`least_squares` only): a local run whose region is smaller than
-    /// `abandon_radius` and whose `F` fell by less than this (relative) over its last
-    /// `abandon_window` steps is abandoned even when it holds the best `F`, which it keeps
-    /// (default 1e-4; in `[0, 1)`; 0 never). On `symmetric` (-1, 1, -1) one run's first local
-    /// run crawled at a radius of 1e-7, its `F` falling by about 2e-6 per 50 steps, through the
-    /// whole budget, ending at F = 5.39 where every other run found 0.0144; runs that still
-    /// converge slowly to the best, as on `paper-fore-aft` (-1, -1, -1) at a radius of 4e-4, fall
-    /// by about 2 % per 50 steps (abandoning them at `abandon_progress` cost 6 of 30 `ga+sqp`
-    /// successes there).
+    /// A stalled run (`least_squares` only): a local run whose `F` fell by less than this
+    /// (relative) over its last `abandon_window` steps is abandoned even when it holds the best
+    /// `F`, which it keeps (default 1e-4; in `[0, 1)`; 0 never). Two kinds of run stalled through
+    /// a whole budget: on `symmetric` (-1, 1, -1) a first local run crawled at a radius of 1e-7,
+    /// its `F` falling by about 2e-6 per 50 steps, ending at F = 5.39 where every other run found
+    /// 0.0144; on `paper-fore-aft` (1, -1, -1) four of 30 runs took Gauss–Newton steps inside a
+    /// region of 0.4, each predicting and gaining 1.02e-10 of F (just above `tolerance`), ending at
+    /// F = 0.430 where the others found 0.00140. Runs that still converge slowly to the best, as
+    /// on `paper-fore-aft` (-1, -1, -1) at a radius of 4e-4, fall by about 2 % per 50 steps
+    /// (abandoning them at `abandon_progress` cost 6 of 30 `ga+sqp` successes there).
     pub stall_progress: f64,
     /// A stalled step (`least_squares` only): once the trust region is smaller than this, a QP
     /// step on the region's boundary whose predicted reduction is not positive ends the local

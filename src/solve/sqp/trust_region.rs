@@ -14,10 +14,10 @@ impl Sqp {
     /// converged) when its merit is above the evaluator's best `F` by more than
     /// `abandon_margin` (relative; it cannot beat the best) and either its region is smaller
     /// than `abandon_radius` (it is settling) or its merit fell by less than `abandon_progress`
-    /// (relative) over the last `abandon_window` steps (it crawls); or, whatever the best, when
-    /// its region is smaller than `abandon_radius` and its merit fell by less than
-    /// `stall_progress` over the window (it has stalled; it keeps what it found, the evaluator's
-    /// best being the result, and the rest of the budget is better spent on restarts).
+    /// (relative) over the last `abandon_window` steps (it crawls); or, whatever the best and the
+    /// region, when its merit fell by less than `stall_progress` over the window (it has
+    /// stalled; it keeps what it found, the evaluator's best being the result, and the rest of
+    /// the budget is better spent on restarts).
     /// And a step that stalls below `stall_radius` (its settings doc) ends the run as converged.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn trust_region<S>(
@@ -118,7 +118,7 @@ impl Sqp {
             let behind = evaluator
                 .best()
                 .is_some_and(|(best, _)| merit > best + settings.abandon_margin * best.abs());
-            if abandon && ((behind && (small || crawls)) || (small && stalled)) {
+            if abandon && ((behind && (small || crawls)) || stalled) {
                 break;
             }
         }
