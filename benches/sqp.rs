@@ -91,33 +91,22 @@ fn bench(c: &mut Criterion) {
         StepPath::Qp,
         "the floor binds at the bench point"
     );
-    c.bench_function(
-        "sqp step under the floor, QP by constraint generation",
-        |b| {
+    for (name, method) in [
+        (
+            "sqp step under the floor, QP by constraint generation",
+            StepMethod::Qp,
+        ),
+        (
+            "sqp step under the floor, one QP with every row",
+            StepMethod::QpEveryRow,
+        ),
+    ] {
+        c.bench_function(name, |b| {
             b.iter(|| {
-                solver.least_squares_step(
-                    &floor,
-                    black_box(&z_floor),
-                    &lin_floor,
-                    0.1,
-                    StepMethod::Qp,
-                    &[],
-                )
+                solver.least_squares_step(&floor, black_box(&z_floor), &lin_floor, 0.1, method, &[])
             })
-        },
-    );
-    c.bench_function("sqp step under the floor, one QP with every row", |b| {
-        b.iter(|| {
-            solver.least_squares_step(
-                &floor,
-                black_box(&z_floor),
-                &lin_floor,
-                0.1,
-                StepMethod::QpEveryRow,
-                &[],
-            )
-        })
-    });
+        });
+    }
     let mut group = c.benchmark_group("sqp run");
     group.sample_size(10);
     group.bench_function("1e5 evaluations, paper (-1, -1, -1)", |b| {

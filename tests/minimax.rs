@@ -10,9 +10,7 @@ use std::sync::Mutex;
 use common::*;
 use rand_chacha::ChaCha8Rng;
 use steerbench::model::sweep_error::dense_sweep;
-use steerbench::model::{
-    Configuration, Design, Objective, ObjectiveSettings, Turns, Vehicle, metrics,
-};
+use steerbench::model::{Configuration, Design, metrics};
 use steerbench::solve::chain::Chain;
 use steerbench::solve::ga::{Ga, GaSettings};
 use steerbench::solve::sqp::{Sqp, SqpObjective, SqpSettings};
@@ -25,18 +23,6 @@ fn sqp(objective: SqpObjective) -> Sqp {
             ..SqpSettings::default()
         },
     }
-}
-
-/// The symmetric problem of `experiments/transmission.toml` (e = 0, both turns) in `t`, with an
-/// optional transmission floor.
-fn symmetric_problem(t: Configuration, floor: Option<f64>) -> Problem {
-    let settings = ObjectiveSettings {
-        turns: Turns::Both,
-        min_transmission_deg: floor,
-        ..ObjectiveSettings::default()
-    };
-    let objective = Objective::new(Vehicle::default(), &settings, t);
-    Problem::new(objective, &LOWER, &UPPER, &BTreeMap::from([(4, 0.0)]))
 }
 
 /// The dense-sweep objective of SPEC §7 at a design: `Some(max |eps|)` among designs that meet

@@ -487,15 +487,8 @@ fn closed_form_step_agrees_with_the_qp() {
 /// and solve fewer QPs in all.
 #[test]
 fn stall_radius_saves_qps_without_moving_the_result() {
-    use steerbench::model::{Objective, ObjectiveSettings, Turns, Vehicle};
-    let settings = ObjectiveSettings {
-        turns: Turns::Both,
-        min_transmission_deg: Some(35.0),
-        ..ObjectiveSettings::default()
-    };
     let configuration = Configuration::new([1, -1, -1]).expect("signs");
-    let objective = Objective::new(Vehicle::default(), &settings, configuration);
-    let problem = Problem::new(objective, &LOWER, &UPPER, &BTreeMap::from([(4, 0.0)]));
+    let problem = symmetric_problem(configuration, Some(35.0));
     let stalling = sqp(SqpObjective::LeastSquares);
     let shrinking = Sqp {
         settings: SqpSettings {
@@ -602,14 +595,7 @@ fn abandon_window_stops_only_runs_that_crawl_far_above_the_best() {
 /// (`stall_progress = 0`) the run still stalls.
 #[test]
 fn stall_progress_restarts_a_run_that_stalls_holding_the_best() {
-    use steerbench::model::{Objective, ObjectiveSettings, Turns, Vehicle};
-    let settings = ObjectiveSettings {
-        turns: Turns::Both,
-        ..ObjectiveSettings::default()
-    };
-    let configuration = Configuration::new([-1, 1, -1]).expect("signs");
-    let objective = Objective::new(Vehicle::default(), &settings, configuration);
-    let problem = Problem::new(objective, &LOWER, &UPPER, &BTreeMap::from([(4, 0.0)]));
+    let problem = symmetric_problem(Configuration::new([-1, 1, -1]).expect("signs"), None);
     let seed = 9_511_522_374_424_269_571;
     let restarting = run(
         &sqp(SqpObjective::LeastSquares),

@@ -61,6 +61,24 @@ pub fn paper_objective(configuration: Configuration) -> Objective {
     )
 }
 
+/// The symmetric problem of `experiments/symmetric.toml` and `experiments/transmission.toml` (e = 0,
+/// both turns, the paper's vehicle and bounds) in `t`, with an optional transmission floor
+/// (transmission's is 35 deg).
+pub fn symmetric_problem(t: Configuration, floor: Option<f64>) -> steerbench::solve::Problem {
+    let settings = ObjectiveSettings {
+        turns: steerbench::model::Turns::Both,
+        min_transmission_deg: floor,
+        ..ObjectiveSettings::default()
+    };
+    let objective = Objective::new(Vehicle::default(), &settings, t);
+    steerbench::solve::Problem::new(
+        objective,
+        &LOWER,
+        &UPPER,
+        &std::collections::BTreeMap::from([(4, 0.0)]),
+    )
+}
+
 /// The paper's problem in configuration (-1, -1, -1): all six variables free in the paper's bounds.
 pub fn paper_problem() -> steerbench::solve::Problem {
     steerbench::solve::Problem::new(

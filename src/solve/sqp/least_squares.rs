@@ -215,10 +215,7 @@ impl Sqp {
 /// The rows of `data` that the step `u` (with `sigma = 0`) violates, the most violated first.
 fn violated_rows(data: &StepData, u: &DVector<f64>) -> Vec<usize> {
     let mut violated: Vec<(f64, usize)> = (0..data.rows.nrows())
-        .map(|r| {
-            let lhs: f64 = (0..u.len()).map(|j| data.rows[(r, j)] * u[j]).sum();
-            ((lhs - data.rhs[r]) / (1.0 + data.rhs[r].abs()), r)
-        })
+        .map(|r| (data.excess(r, u.as_slice(), 0.0), r))
         .filter(|&(e, _)| e > 0.0)
         .collect();
     violated.sort_by(|a, b| b.0.total_cmp(&a.0));

@@ -21,6 +21,19 @@ pub(super) struct StepData {
     pub(super) rhs: Vec<f64>,
 }
 
+impl StepData {
+    /// How far the step `u` with slack `sigma` violates constraint row `i`, relative to its
+    /// right-hand side `b`: `(C_i u - sigma - b) / (1 + |b|)` (positive when violated; the rows
+    /// are dimensionless). Only the first `n` entries of `u` (the step) are read.
+    pub(super) fn excess(&self, i: usize, u: &[f64], sigma: f64) -> f64 {
+        let lhs: f64 = (0..self.lower.len())
+            .map(|j| self.rows[(i, j)] * u[j])
+            .sum::<f64>()
+            - sigma;
+        (lhs - self.rhs[i]) / (1.0 + self.rhs[i].abs())
+    }
+}
+
 /// A dropped row counts as violated at a generated QP's solution when its left-hand side exceeds
 /// the right-hand side `b` by more than this times `1 + |b|` (clarabel's feasibility tolerance,
 /// `tol_feas = 1e-8`, is of the same order; the rows are dimensionless).
@@ -138,13 +151,9 @@ impl Sqp {
         initial: &[usize],
         every_row: bool,
     ) -> Option<QpSolution> {
-        let n = data.lower.len();
         let sigma = q.len() - 1;
         let candidates = Self::rows_that_can_bind(data);
-        let violation = |i: usize, v: &[f64]| {
-            let lhs: f64 = (0..n).map(|j| data.rows[(i, j)] * v[j]).sum::<f64>() - v[sigma];
-            (lhs - data.rhs[i]) / (1.0 + data.rhs[i].abs())
-        };
+        let violation = |i: usize, v: &[f64]| data.excess(i, v, v[sigma]);
         let solution = |v: Vec<f64>, set: &[usize]| {
             let binding = set
                 .iter()
