@@ -1,5 +1,6 @@
 """pycma's fmin2 with BIPOP restarts (`pip install cma`) on every run of a manifest, in the box
-scaled to [0, 1] with sigma0 = 0.3 of each range, as steerbench's own cmaes."""
+scaled to [0, 1] with sigma0 = 0.3 of each range, restarted until the budget ends it, as
+steerbench's own cmaes."""
 
 import cma
 import numpy as np
@@ -16,7 +17,7 @@ def cma_bipop(problem, seed):
         return list(problem(lower + span * np.asarray(us)))
 
     try:
-        cma.fmin2(None, rng.uniform(0, 1, problem.dimension), 0.3, options, restarts=9,
+        cma.fmin2(None, rng.uniform(0, 1, problem.dimension), 0.3, options, restarts=10**6,
                   bipop=True, parallel_objective=batch)  # fmt: skip
     except steerbench.BudgetExhausted:
         pass  # the budget ends the run; its result is the best design evaluated
