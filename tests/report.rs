@@ -85,6 +85,7 @@ fn run(solver: &str, t: [i8; 3], replicate: u64, error: f64, status: Status) -> 
         mechanism: Mechanism::SixBar,
         r: None,
         h: None,
+        ..RunRecord::default()
     }
 }
 

@@ -203,6 +203,7 @@ fn evaluations_stay_within_one_step_of_the_budget_and_are_reported() {
                 let step = match objective {
                     SqpObjective::LeastSquares => n + 1,
                     SqpObjective::Minimax => n * (Evaluator::new(problem, 0).sweep_cost() + 1),
+                    SqpObjective::RobustMinimax => unreachable!("not in the loop"),
                 };
                 assert!(
                     outcome.evaluations >= budget && outcome.evaluations < budget + step,

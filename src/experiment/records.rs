@@ -11,11 +11,14 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::{atomic, manifest};
+use crate::model::tolerance::ToleranceReport;
 use crate::model::{Configuration, Design, Mechanism, Status};
 
 /// One row of `runs.csv`: a finished run and the metrics of its best design. The columns docs/results-folder.md
-/// names come first, in its order.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// names come first, in its order. The tolerance columns name the built dimensions as
+/// docs/tolerance.md spells them (`a_L`, `B_x`), hence the capitals.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[allow(non_snake_case)]
 pub struct RunRecord {
     /// Solver label (the manifest's `name`).
     pub solver: String,
@@ -102,9 +105,158 @@ pub struct RunRecord {
     /// Design variable `h`, the rack height (cm; empty outside the rack and pinion).
     #[serde(default)]
     pub h: Option<f64>,
+    /// `M` of the nominal built linkage after the adjustment (degrees; empty without a
+    /// `[tolerance]` table, as every `tol_` and `sensitivity_` column): docs/tolerance.md.
+    #[serde(default)]
+    pub tol_nominal_err_deg: Option<f64>,
+    /// The largest `M` found over the tolerance box (degrees).
+    #[serde(default)]
+    pub tol_worst_err_deg: Option<f64>,
+    /// A Monte Carlo sample beat the vertex search and the climb.
+    #[serde(default)]
+    pub tol_search_beaten: Option<bool>,
+    /// The first-order bound of the near-active extrema (degrees).
+    #[serde(default)]
+    pub tol_bound_err_deg: Option<f64>,
+    /// Median `M` over the Monte Carlo samples (degrees).
+    #[serde(default)]
+    pub tol_p50_err_deg: Option<f64>,
+    /// 95th percentile of `M` over the samples (degrees).
+    #[serde(default)]
+    pub tol_p95_err_deg: Option<f64>,
+    /// Fraction of the samples that stay `ok`.
+    #[serde(default)]
+    pub tol_ok_fraction: Option<f64>,
+    /// Built linkages the analysis evaluated (outside the run's budget).
+    #[serde(default)]
+    pub tol_evaluations: Option<u64>,
+    /// Wall time of the analysis (milliseconds; like `wall_ms`, differs between repeats).
+    #[serde(default)]
+    pub tol_ms: Option<f64>,
+    /// `dM/da_L` (deg per cm; empty where the mechanism has no `a_L`).
+    #[serde(default)]
+    pub sensitivity_a_L: Option<f64>,
+    /// `dM/da_R` (deg per cm; empty where the mechanism has no `a_R`).
+    #[serde(default)]
+    pub sensitivity_a_R: Option<f64>,
+    /// `dM/db` (deg per cm; empty where the mechanism has no `b`).
+    #[serde(default)]
+    pub sensitivity_b: Option<f64>,
+    /// `dM/db_L` (deg per cm; empty where the mechanism has no `b_L`).
+    #[serde(default)]
+    pub sensitivity_b_L: Option<f64>,
+    /// `dM/db_R` (deg per cm; empty where the mechanism has no `b_R`).
+    #[serde(default)]
+    pub sensitivity_b_R: Option<f64>,
+    /// `dM/dc_L` (deg per cm; empty where the mechanism has no `c_L`).
+    #[serde(default)]
+    pub sensitivity_c_L: Option<f64>,
+    /// `dM/dc_R` (deg per cm; empty where the mechanism has no `c_R`).
+    #[serde(default)]
+    pub sensitivity_c_R: Option<f64>,
+    /// `dM/dd` (deg per cm; empty where the mechanism has no `d`).
+    #[serde(default)]
+    pub sensitivity_d: Option<f64>,
+    /// `dM/dB_x` (deg per cm; empty where the mechanism has no `B_x`).
+    #[serde(default)]
+    pub sensitivity_B_x: Option<f64>,
+    /// `dM/dB_y` (deg per cm; empty where the mechanism has no `B_y`).
+    #[serde(default)]
+    pub sensitivity_B_y: Option<f64>,
+    /// `dM/dr` (deg per cm; empty where the mechanism has no `r`).
+    #[serde(default)]
+    pub sensitivity_r: Option<f64>,
+    /// `dM/dh` (deg per cm; empty where the mechanism has no `h`).
+    #[serde(default)]
+    pub sensitivity_h: Option<f64>,
+    /// `dM/dbeta_L` (deg per degree; empty where the mechanism has no `beta_L`).
+    #[serde(default)]
+    pub sensitivity_beta_L: Option<f64>,
+    /// `dM/dbeta_R` (deg per degree; empty where the mechanism has no `beta_R`).
+    #[serde(default)]
+    pub sensitivity_beta_R: Option<f64>,
+    /// `a_L` of the built linkage that reaches `tol_worst_err_deg` (cm).
+    #[serde(default)]
+    pub tol_worst_a_L: Option<f64>,
+    /// `a_R` of the built linkage that reaches `tol_worst_err_deg` (cm).
+    #[serde(default)]
+    pub tol_worst_a_R: Option<f64>,
+    /// `b` of the built linkage that reaches `tol_worst_err_deg` (cm).
+    #[serde(default)]
+    pub tol_worst_b: Option<f64>,
+    /// `b_L` of the built linkage that reaches `tol_worst_err_deg` (cm).
+    #[serde(default)]
+    pub tol_worst_b_L: Option<f64>,
+    /// `b_R` of the built linkage that reaches `tol_worst_err_deg` (cm).
+    #[serde(default)]
+    pub tol_worst_b_R: Option<f64>,
+    /// `c_L` of the built linkage that reaches `tol_worst_err_deg` (cm).
+    #[serde(default)]
+    pub tol_worst_c_L: Option<f64>,
+    /// `c_R` of the built linkage that reaches `tol_worst_err_deg` (cm).
+    #[serde(default)]
+    pub tol_worst_c_R: Option<f64>,
+    /// `d` of the built linkage that reaches `tol_worst_err_deg` (cm).
+    #[serde(default)]
+    pub tol_worst_d: Option<f64>,
+    /// `B_x` of the built linkage that reaches `tol_worst_err_deg` (cm).
+    #[serde(default)]
+    pub tol_worst_B_x: Option<f64>,
+    /// `B_y` of the built linkage that reaches `tol_worst_err_deg` (cm).
+    #[serde(default)]
+    pub tol_worst_B_y: Option<f64>,
+    /// `r` of the built linkage that reaches `tol_worst_err_deg` (cm).
+    #[serde(default)]
+    pub tol_worst_r: Option<f64>,
+    /// `h` of the built linkage that reaches `tol_worst_err_deg` (cm).
+    #[serde(default)]
+    pub tol_worst_h: Option<f64>,
+    /// `beta_L` of the built linkage that reaches `tol_worst_err_deg` (degrees).
+    #[serde(default)]
+    pub tol_worst_beta_L: Option<f64>,
+    /// `beta_R` of the built linkage that reaches `tol_worst_err_deg` (degrees).
+    #[serde(default)]
+    pub tol_worst_beta_R: Option<f64>,
 }
 
 impl RunRecord {
+    /// Fills the tolerance columns from the analysis of the run's design (`ms` its wall time).
+    pub fn set_tolerance(&mut self, report: &ToleranceReport, ms: f64) {
+        self.tol_nominal_err_deg = Some(report.nominal_err_deg);
+        self.tol_worst_err_deg = Some(report.worst_err_deg);
+        self.tol_search_beaten = Some(report.search_beaten);
+        self.tol_bound_err_deg = Some(report.bound_err_deg);
+        self.tol_p50_err_deg = Some(report.p50_err_deg);
+        self.tol_p95_err_deg = Some(report.p95_err_deg);
+        self.tol_ok_fraction = Some(report.ok_fraction);
+        self.tol_evaluations = Some(report.evaluations as u64);
+        self.tol_ms = Some(ms);
+        fn slot<'a>(record: &'a mut RunRecord, name: &str) -> [&'a mut Option<f64>; 2] {
+            match name {
+                "a_L" => [&mut record.sensitivity_a_L, &mut record.tol_worst_a_L],
+                "a_R" => [&mut record.sensitivity_a_R, &mut record.tol_worst_a_R],
+                "b" => [&mut record.sensitivity_b, &mut record.tol_worst_b],
+                "b_L" => [&mut record.sensitivity_b_L, &mut record.tol_worst_b_L],
+                "b_R" => [&mut record.sensitivity_b_R, &mut record.tol_worst_b_R],
+                "c_L" => [&mut record.sensitivity_c_L, &mut record.tol_worst_c_L],
+                "c_R" => [&mut record.sensitivity_c_R, &mut record.tol_worst_c_R],
+                "d" => [&mut record.sensitivity_d, &mut record.tol_worst_d],
+                "B_x" => [&mut record.sensitivity_B_x, &mut record.tol_worst_B_x],
+                "B_y" => [&mut record.sensitivity_B_y, &mut record.tol_worst_B_y],
+                "r" => [&mut record.sensitivity_r, &mut record.tol_worst_r],
+                "h" => [&mut record.sensitivity_h, &mut record.tol_worst_h],
+                "beta_L" => [&mut record.sensitivity_beta_L, &mut record.tol_worst_beta_L],
+                "beta_R" => [&mut record.sensitivity_beta_R, &mut record.tol_worst_beta_R],
+                other => unreachable!("{other} is not a built dimension"),
+            }
+        }
+        for (k, name) in report.dimensions.iter().enumerate() {
+            let [sensitivity, worst] = slot(self, name);
+            *sensitivity = Some(report.sensitivities[k]);
+            *worst = Some(report.worst_point[k]);
+        }
+    }
+
     /// The run's configuration; `None` when its signs do not fit its mechanism.
     pub fn configuration(&self) -> Option<Configuration> {
         Configuration::from_columns(self.mechanism, [Some(self.t1), self.t2, self.t3])
@@ -369,7 +521,14 @@ impl Table for RunRecord {
 max_err_deg,rms_err_deg,max_err_right_deg,min_transmission_deg,assembles,a,b,c,d,e,beta,status,\
 run,kind,stop,penalty,worst_inner_deg,rms_err_right_deg,right_reach_deg,right_locks,\
 min_transmission_right_deg,straight_outer_deg,objective_kind,minimax_gap_deg,minimax_active_extrema,\
-mechanism,r,h";
+mechanism,r,h,\
+tol_nominal_err_deg,tol_worst_err_deg,tol_search_beaten,tol_bound_err_deg,tol_p50_err_deg,\
+tol_p95_err_deg,tol_ok_fraction,tol_evaluations,tol_ms,sensitivity_a_L,sensitivity_a_R,\
+sensitivity_b,sensitivity_b_L,sensitivity_b_R,sensitivity_c_L,sensitivity_c_R,sensitivity_d,\
+sensitivity_B_x,sensitivity_B_y,sensitivity_r,sensitivity_h,sensitivity_beta_L,\
+sensitivity_beta_R,tol_worst_a_L,tol_worst_a_R,tol_worst_b,tol_worst_b_L,tol_worst_b_R,\
+tol_worst_c_L,tol_worst_c_R,tol_worst_d,tol_worst_B_x,tol_worst_B_y,tol_worst_r,tol_worst_h,\
+tol_worst_beta_L,tol_worst_beta_R";
 }
 
 impl Table for AnytimeRecord {

@@ -31,7 +31,7 @@ use super::provenance::{
     Provenance, PythonProvenance, build_info, mixed_versions, now_utc, sha256_hex,
 };
 use super::records::{self, AnytimeRecord, DesignColumns, RunRecord, TraceRecord};
-use crate::model::{Configuration, Objective, Status, metrics};
+use crate::model::{Configuration, Objective, Status, metrics, tolerance};
 use crate::solve::{self, Outcome, Problem, TracePoint};
 
 /// Trace rows per decade of evaluations (COCO-style log thinning).
@@ -617,6 +617,7 @@ pub fn problem_of(
         &bounds.upper,
         &manifest.fixed_of(mechanism),
     )
+    .with_tolerance(manifest.tolerance)
 }
 
 /// How a run's rows name its solver.
@@ -653,7 +654,7 @@ pub fn run_rows(
         r,
         h,
     } = DesignColumns::of(mechanism, &outcome.design);
-    let record = RunRecord {
+    let mut record = RunRecord {
         solver: solver.name.to_string(),
         t1,
         t2,
@@ -691,7 +692,15 @@ pub fn run_rows(
         mechanism,
         r,
         h,
+        ..RunRecord::default() // the tolerance columns, filled below when the problem has a box
     };
+    if let Some(tolerance) = problem.tolerance() {
+        // After the budget and outside it (docs/tolerance.md); the Monte Carlo seeded by the
+        // run's seed, so `evaluate --tolerance --seed <seed>` repeats it.
+        let clock = Instant::now();
+        let report = tolerance::analyse(problem.objective(), &outcome.design, tolerance, run.seed);
+        record.set_tolerance(&report, clock.elapsed().as_secs_f64() * 1e3);
+    }
     let trace = thin_trace(outcome)
         .into_iter()
         .map(|point| TraceRecord {

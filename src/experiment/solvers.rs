@@ -15,7 +15,7 @@ use crate::solve::ga::{Ga, GaSettings};
 use crate::solve::nelder_mead::{NelderMead, NelderMeadSettings};
 use crate::solve::pso::{Pso, PsoSettings};
 use crate::solve::random_search::{RandomSearch, RandomSearchSettings};
-use crate::solve::sqp::{Sqp, SqpSettings};
+use crate::solve::sqp::{Sqp, SqpObjective, SqpSettings};
 
 /// A solver of the manifest with its settings.
 #[derive(Debug, Clone, PartialEq)]
@@ -246,6 +246,11 @@ impl SolverSpec {
                     .collect(),
             }),
         }
+    }
+
+    /// True for an `sqp` with `objective = "robust_minimax"` (which needs a `[tolerance]` table).
+    pub fn minimizes_robust_worst_case(&self) -> bool {
+        matches!(&self.kind, SolverKind::Sqp(s) if s.objective == SqpObjective::RobustMinimax)
     }
 
     /// The manifest kind.

@@ -34,8 +34,11 @@ const BISECTION_STEPS: usize = 52;
 /// it at every sweep point.
 pub const FLOOR_TOLERANCE_DEG: f64 = 0.1;
 
-/// The status of a design (docs/metrics.md), in order of precedence.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+/// The status of a design (docs/metrics.md), in order of precedence. The default claims nothing
+/// (`unassembled`), for records built before their metrics.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, Default,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
     /// Assembles over the whole left-turn sweep, the right wheel points forward, and (with a
@@ -50,6 +53,7 @@ pub enum Status {
     /// sine form of eq. 2 cannot tell `delta_o` from `delta_o + 180`.
     Flipped,
     /// Some left-turn sweep point does not close.
+    #[default]
     Unassembled,
 }
 

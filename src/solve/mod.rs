@@ -31,6 +31,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::model::design::N_VARS;
 use crate::model::sweep_error::{self, DenseSweep, SweepLinearization};
+use crate::model::tolerance::Tolerance;
 use crate::model::{Breakdown, Design, Linearization, Objective};
 
 /// The objective over the free design variables, within bounds.
@@ -45,6 +46,9 @@ pub struct Problem {
     free: Vec<usize>,
     /// The full design with fixed values in place (free entries are overwritten).
     template: Design,
+    /// The tolerance box of the built linkage (docs/tolerance.md), when the experiment has one:
+    /// what `robust_minimax` is robust over.
+    tolerance: Option<Tolerance>,
 }
 
 impl Problem {
@@ -75,7 +79,18 @@ impl Problem {
             upper: free.iter().map(|&i| upper[i]).collect(),
             free,
             template,
+            tolerance: None,
         }
+    }
+
+    /// The same problem with the tolerance box `tolerance`.
+    pub fn with_tolerance(self, tolerance: Option<Tolerance>) -> Problem {
+        Problem { tolerance, ..self }
+    }
+
+    /// The tolerance box, if the experiment has one.
+    pub fn tolerance(&self) -> Option<&Tolerance> {
+        self.tolerance.as_ref()
     }
 
     /// The objective.
@@ -474,6 +489,9 @@ pub enum ObjectiveKind {
     /// The largest structural error (eq. 31) over the dense sweep among designs that assemble and
     /// meet the constraints at every sweep point (docs/manifest.md#sweep).
     Minimax,
+    /// The first-order worst case over the tolerance box, largest over the dense sweep
+    /// (docs/tolerance.md#the-robust-refinement).
+    RobustMinimax,
 }
 
 impl ObjectiveKind {
@@ -482,6 +500,7 @@ impl ObjectiveKind {
         match self {
             ObjectiveKind::LeastSquares => "least_squares",
             ObjectiveKind::Minimax => "minimax",
+            ObjectiveKind::RobustMinimax => "robust_minimax",
         }
     }
 }

@@ -10,8 +10,8 @@
 //! ([`Sweep::points`]). A swept value replaces the field's value in its table.
 //!
 //! The parts, by job: `raw` (the TOML as `serde` reads it), `context` (where an error is),
-//! `bounds`, `problem` (`[vehicle]` and `[objective]`), `sweep` and `solver_tables`
-//! (`[[solver]]`); this file holds the [`Manifest`], the top-level fields and the order in which
+//! `bounds`, `problem` (`[vehicle]` and `[objective]`), `sweep`, `tolerance` and
+//! `solver_tables` (`[[solver]]`); this file holds the [`Manifest`], the top-level fields and the order in which
 //! they are checked. Every public item is re-exported here.
 
 mod bounds;
@@ -20,6 +20,7 @@ mod problem;
 mod raw;
 pub(super) mod solver_tables;
 mod sweep;
+mod tolerance;
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -38,6 +39,7 @@ pub use self::sweep::{
 use super::report_settings;
 pub use super::report_settings::ReportSettings;
 use super::solvers::{self, SolverSpec};
+use crate::model::tolerance::Tolerance;
 use crate::model::{Configuration, Mechanism, ObjectiveSettings, Vehicle};
 
 /// Which configurations an experiment runs.
@@ -95,6 +97,9 @@ pub struct Manifest {
     pub sweep: Sweep,
     /// Report settings (`[report]`; defaults: [`ReportSettings::default`]).
     pub report: ReportSettings,
+    /// The tolerance box every run's result is analysed over (`[tolerance]`, default none:
+    /// docs/tolerance.md).
+    pub tolerance: Option<Tolerance>,
     /// The manifest text as read, kept for provenance.
     pub source: String,
 }
@@ -207,6 +212,20 @@ impl Context<'_> {
             }
         };
         let report = report_settings::validate(self, raw.report)?;
+        let tolerance = raw.tolerance.map(|t| self.tolerance(t)).transpose()?;
+        if tolerance.is_none()
+            && let Some((i, _)) = solvers
+                .iter()
+                .enumerate()
+                .find(|(_, s)| s.minimizes_robust_worst_case())
+        {
+            return Err(self.key_error(
+                &solver_tables[i].span,
+                "objective",
+                &format!("solver[{i}].objective"),
+                "\"robust_minimax\" needs a [tolerance] table (the box it is robust over)",
+            ));
+        }
         Ok(Manifest {
             name,
             description: raw.description.unwrap_or_default(),
@@ -223,6 +242,7 @@ impl Context<'_> {
             solvers,
             sweep,
             report,
+            tolerance,
             source: self.source.to_string(),
         })
     }

@@ -8,6 +8,7 @@ use std::fmt;
 use serde::Deserialize;
 use toml::Spanned;
 
+use super::tolerance::RawTolerance;
 use crate::experiment::report_settings::RawReport;
 use crate::model::{Pivot, Turns};
 
@@ -28,6 +29,7 @@ pub(super) struct RawManifest {
     pub(super) solver: Option<Vec<Spanned<toml::Table>>>,
     pub(super) sweep: Option<Spanned<RawSweep>>,
     pub(super) report: Option<RawReport>,
+    pub(super) tolerance: Option<Spanned<RawTolerance>>,
 }
 
 /// `[sweep]`: dotted field path to its list of values, each value with its place in the text.

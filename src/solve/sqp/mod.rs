@@ -146,6 +146,10 @@ pub enum SqpObjective {
     /// `max_j |eps_j|` over the dense sweep among designs that meet every constraint there
     /// (docs/objective.md#minimax-over-the-dense-sweep), by the exchange method of `minimax.rs` (the metric the paper reports).
     Minimax,
+    /// `max_k (|eps_k| + sum_j |d eps_k / d p_j| tol_j)` over the dense sweep of the adjusted
+    /// nominal built linkage, `p` its built dimensions within the problem's tolerance box
+    /// (docs/tolerance.md#the-robust-refinement), by the same exchange (`robust.rs`).
+    RobustMinimax,
 }
 
 /// Settings of [`Sqp`].
@@ -477,7 +481,7 @@ impl Solver for Sqp {
                 candidates: vec![Vec::new()],
             };
         }
-        if self.settings.objective == SqpObjective::Minimax {
+        if self.settings.objective != SqpObjective::LeastSquares {
             return self.solve_minimax(evaluator, rng, starts);
         }
         let ranges = Self::ranges(problem);
@@ -504,6 +508,7 @@ impl Solver for Sqp {
         match self.settings.objective {
             SqpObjective::LeastSquares => ObjectiveKind::LeastSquares,
             SqpObjective::Minimax => ObjectiveKind::Minimax,
+            SqpObjective::RobustMinimax => ObjectiveKind::RobustMinimax,
         }
     }
 }
