@@ -233,9 +233,86 @@ fn errors_and_status(objective: &Objective, linkage: &Linkage) -> (Vec<f64>, boo
     )
 }
 
-/// [`errors_and_status`]' errors alone.
+/// [`errors_and_status`]' errors alone (the left turns' sweep alone when the objective has no
+/// right turns: the status, which needs the right turn, is not asked for).
 fn sweep_errors(objective: &Objective, linkage: &Linkage) -> Vec<f64> {
-    errors_and_status(objective, linkage).0
+    match objective.settings().turns {
+        Turns::Left => {
+            metrics::left_sweep_linkage(objective, linkage, objective.settings().sweep_points)
+                .iter()
+                .map(|p| p.error_deg)
+                .collect()
+        }
+        Turns::Both => errors_and_status(objective, linkage).0,
+    }
+}
+
+/// The first-order model of the built linkage's errors around its nominal dimensions `p0`: the
+/// signed errors `eps_k` (eq. 31) of the adjusted nominal built linkage at the dense sweep's
+/// points, left turns then right, and their gradients `d eps_k / d p_j` by central differences
+/// of step [`SENSITIVITY_STEP`] at each point's fixed sweep parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FirstOrder {
+    /// The nominal built dimensions `p0`.
+    pub nominal: Vec<f64>,
+    /// `eps_k` at `p0` (degrees).
+    pub errors: Vec<f64>,
+    /// `d eps_k / d p_j`, one column (over `k`) per built dimension `j`.
+    pub gradients: Vec<Vec<f64>>,
+    /// How many of the points are left turns (the rest are right turns).
+    pub left: usize,
+}
+
+impl FirstOrder {
+    /// The model of design `x`: `1 + 2n` built linkages, `n` its built dimensions.
+    pub fn of(objective: &Objective, x: &Design, adjust: Adjust) -> FirstOrder {
+        let p0 = nominal(objective, x);
+        let errors = sweep_errors(objective, &built(objective, &p0, adjust));
+        let gradients = (0..p0.len())
+            .map(|j| {
+                let (mut plus, mut minus) = (p0.clone(), p0.clone());
+                plus[j] += SENSITIVITY_STEP;
+                minus[j] -= SENSITIVITY_STEP;
+                let up = sweep_errors(objective, &built(objective, &plus, adjust));
+                let down = sweep_errors(objective, &built(objective, &minus, adjust));
+                up.iter()
+                    .zip(&down)
+                    .map(|(u, d)| (u - d) / (2.0 * SENSITIVITY_STEP))
+                    .collect()
+            })
+            .collect();
+        FirstOrder {
+            nominal: p0,
+            left: objective.settings().sweep_points.max(2).min(errors.len()),
+            errors,
+            gradients,
+        }
+    }
+
+    /// Built linkages a model costs for a mechanism with `n` built dimensions.
+    pub fn linkages(n: usize) -> usize {
+        1 + 2 * n
+    }
+
+    /// `d eps_k / d p_j` of point `k` (NaN where a perturbed sweep has fewer points).
+    pub fn gradient(&self, k: usize) -> Vec<f64> {
+        self.gradients
+            .iter()
+            .map(|c| c.get(k).copied().unwrap_or(f64::NAN))
+            .collect()
+    }
+
+    /// The first-order worst case of point `k` over the box of half-widths `widths`:
+    /// `|eps_k| + sum_j |d eps_k / d p_j| w_j` (docs/tolerance.md#the-robust-refinement).
+    pub fn worst(&self, k: usize, widths: &[f64]) -> f64 {
+        self.errors[k].abs()
+            + self
+                .gradients
+                .iter()
+                .zip(widths)
+                .map(|(c, w)| c.get(k).map_or(f64::NAN, |g| g.abs() * w))
+                .sum::<f64>()
+    }
 }
 
 /// What the tolerance analysis of one design found (module docs).
@@ -286,54 +363,33 @@ pub fn analyse_box(
     seed: u64,
 ) -> ToleranceReport {
     let mechanism = objective.mechanism();
-    let p0 = nominal(objective, x);
+    // The bound and the sensitivities from the near-active extrema of the first-order model.
+    let model = FirstOrder::of(objective, x, tolerance.adjust);
+    let p0 = model.nominal.clone();
     let widths = widths.to_vec();
     let n = p0.len();
-    // The gradient of each sweep point's error by central differences at its fixed sweep
-    // parameter (module docs); the bound and the sensitivities from the near-active extrema.
-    let errors0 = sweep_errors(objective, &built(objective, &p0, tolerance.adjust));
-    let columns: Vec<Vec<f64>> = (0..n)
-        .map(|j| {
-            let (mut plus, mut minus) = (p0.clone(), p0.clone());
-            plus[j] += SENSITIVITY_STEP;
-            minus[j] -= SENSITIVITY_STEP;
-            let up = sweep_errors(objective, &built(objective, &plus, tolerance.adjust));
-            let down = sweep_errors(objective, &built(objective, &minus, tolerance.adjust));
-            up.iter()
-                .zip(&down)
-                .map(|(u, d)| (u - d) / (2.0 * SENSITIVITY_STEP))
-                .collect()
-        })
-        .collect();
+    let errors0 = &model.errors;
     let nominal_err_deg = errors0.iter().map(|e| e.abs()).fold(0.0_f64, f64::max);
     let active: Vec<usize> = (0..errors0.len())
         .filter(|&k| errors0[k].abs() >= (1.0 - ACTIVE_BAND) * nominal_err_deg)
         .collect();
-    // `d|eps_k|/dp_j` of an extremum: its error's gradient, signed by its error.
-    let gradient = |k: usize| -> Vec<f64> {
-        let sign = errors0[k].signum();
-        columns
-            .iter()
-            .map(|c| c.get(k).map_or(f64::NAN, |g| sign * g))
-            .collect()
-    };
-    let bound_of = |k: usize| -> f64 {
-        errors0[k].abs()
-            + gradient(k)
-                .iter()
-                .zip(&widths)
-                .map(|(g, w)| g.abs() * w)
-                .sum::<f64>()
-    };
     let steepest = active
         .iter()
         .copied()
-        .max_by(|&a, &b| bound_of(a).total_cmp(&bound_of(b)));
+        .max_by(|&a, &b| model.worst(a, &widths).total_cmp(&model.worst(b, &widths)));
     let (bound_err_deg, sensitivities) = match steepest {
-        Some(k) => (bound_of(k), gradient(k)),
+        // `d|eps_k|/dp_j` of the extremum: its error's gradient, signed by its error.
+        Some(k) => (
+            model.worst(k, &widths),
+            model
+                .gradient(k)
+                .iter()
+                .map(|g| errors0[k].signum() * g)
+                .collect(),
+        ),
         None => (nominal_err_deg, vec![0.0; n]),
     };
-    let mut evaluations = 1 + 2 * n;
+    let mut evaluations = FirstOrder::linkages(n);
     let mut m = |p: &[f64]| {
         evaluations += 1;
         error_of(objective, &built(objective, p, tolerance.adjust))

@@ -31,7 +31,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::model::design::N_VARS;
 use crate::model::sweep_error::{self, DenseSweep, SweepLinearization};
-use crate::model::tolerance::Tolerance;
+use crate::model::tolerance::{Adjust, FirstOrder, Tolerance};
 use crate::model::{Breakdown, Design, Linearization, Objective};
 
 /// The objective over the free design variables, within bounds.
@@ -349,6 +349,21 @@ impl<'a> Evaluator<'a> {
         debug_assert!(self.problem.contains(z), "{z:?} is out of bounds");
         self.tally.used += self.sweep_cost();
         sweep_error::dense_sweep(self.problem.objective(), &self.problem.design(z))
+    }
+
+    /// The first-order model of the adjusted nominal built linkage at `z`
+    /// (docs/tolerance.md#the-robust-refinement): counts one dense sweep per built linkage it
+    /// evaluates, `1 + 2n` for `n` built dimensions; records no value (it is not `F`).
+    pub fn first_order(&mut self, z: &[f64], adjust: Adjust) -> FirstOrder {
+        debug_assert!(self.problem.contains(z), "{z:?} is out of bounds");
+        let built = self
+            .problem
+            .objective()
+            .mechanism()
+            .built_dimensions()
+            .len();
+        self.tally.used += FirstOrder::linkages(built) as u64 * self.sweep_cost();
+        FirstOrder::of(self.problem.objective(), &self.problem.design(z), adjust)
     }
 
     /// The exact linearization of `sweep` (made at `z`) with the constraint rows at the precision

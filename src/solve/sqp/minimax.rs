@@ -69,9 +69,10 @@
 use nalgebra::{DMatrix, DVector};
 use rand_chacha::ChaCha8Rng;
 
+use super::robust::{Robust, RobustRows};
 use super::trust_region::trial_point;
-use super::{Sqp, add_candidate};
-use crate::model::sweep_error::{DenseSweep, SweepLinearization, constraint_angles_deg};
+use super::{Sqp, SqpObjective, add_candidate};
+use crate::model::sweep_error::{DenseSweep, SweepLinearization, Turn, constraint_angles_deg};
 use crate::solve::{
     ACTIVE_EXTREMUM_TOLERANCE, Certificate, Evaluator, FreeLinearization, Problem, SolverOutput,
     StopReason,
@@ -87,59 +88,86 @@ struct Assessed {
     penalty: f64,
     /// `M(z) - model max` of the last QP solved here (NaN when none was).
     gap: f64,
+    /// The robust criterion's model at `z` (`robust_minimax` only).
+    robust: Option<Robust>,
 }
 
 impl Assessed {
-    /// Evaluates `F` and the dense sweep at `z` (counted).
-    fn at(evaluator: &mut Evaluator<'_>, z: Vec<f64>) -> Assessed {
+    /// Evaluates `F`, the dense sweep and (`robust_minimax`) the first-order model at `z`
+    /// (counted).
+    fn at(evaluator: &mut Evaluator<'_>, z: Vec<f64>, robust: bool) -> Assessed {
         let breakdown = evaluator.breakdown(&z);
         let sweep = evaluator.dense_sweep(&z);
+        let robust = robust.then(|| Robust::at(evaluator, &z));
         Assessed {
             z,
             value: breakdown.objective,
             penalty: sweep.penalty + breakdown.penalty,
             sweep,
             gap: f64::NAN,
+            robust,
+        }
+    }
+
+    /// What the exchange minimizes at this point: `M(z)`, or the robust criterion's maximum.
+    fn criterion(&self) -> f64 {
+        match &self.robust {
+            None => self.sweep.max_abs_deg,
+            Some(r) => r.max,
+        }
+    }
+
+    /// The criterion's value at each sample, with the sample's turn.
+    fn samples(&self) -> (Vec<f64>, Vec<Turn>) {
+        match &self.robust {
+            None => self
+                .sweep
+                .samples
+                .iter()
+                .map(|s| (s.error_deg.abs(), s.turn))
+                .unzip(),
+            Some(r) => (r.worst.clone(), r.turns()),
         }
     }
 
     /// True when the design meets every constraint at every sweep and precision point.
     fn feasible(&self) -> bool {
-        self.penalty == 0.0 && self.sweep.max_abs_deg.is_finite()
+        self.penalty == 0.0 && self.sweep.max_abs_deg.is_finite() && self.criterion().is_finite()
     }
 
     /// The certificate of this point.
     fn certificate(&self) -> Certificate {
         Certificate {
             gap_deg: self.gap,
-            active_extrema: active_extrema(&self.sweep, ACTIVE_EXTREMUM_TOLERANCE).len(),
+            active_extrema: active_extrema(self, ACTIVE_EXTREMUM_TOLERANCE).len(),
         }
     }
 }
 
-/// The sample indices of the local maxima of `|eps|` along each turn's sweep with
-/// `|eps| >= (1 - band) M` (ends count as local maxima against their one neighbour).
-fn active_extrema(sweep: &DenseSweep, band: f64) -> Vec<usize> {
-    let s = &sweep.samples;
-    let floor = (1.0 - band) * sweep.max_abs_deg;
-    let same_turn = |a: usize, b: usize| s[a].turn == s[b].turn;
-    (0..s.len())
+/// The sample indices of the local maxima of the criterion (`|eps|` for minimax) along each
+/// turn's sweep within `band` of its maximum (ends count as local maxima against their one
+/// neighbour).
+fn active_extrema(point: &Assessed, band: f64) -> Vec<usize> {
+    let (v, turn) = point.samples();
+    let floor = (1.0 - band) * point.criterion();
+    let same_turn = |a: usize, b: usize| turn[a] == turn[b];
+    (0..v.len())
         .filter(|&j| {
-            let e = s[j].error_deg.abs();
-            let below = j == 0 || !same_turn(j - 1, j) || s[j - 1].error_deg.abs() <= e;
-            let above = j + 1 == s.len() || !same_turn(j + 1, j) || s[j + 1].error_deg.abs() < e;
+            let e = v[j];
+            let below = j == 0 || !same_turn(j - 1, j) || v[j - 1] <= e;
+            let above = j + 1 == v.len() || !same_turn(j + 1, j) || v[j + 1] < e;
             e >= floor && below && above
         })
         .collect()
 }
 
 /// The active set of the step: the extrema above the band with their neighbours in the same turn.
-fn active_set(sweep: &DenseSweep, band: f64) -> Vec<usize> {
-    let s = &sweep.samples;
+fn active_set(point: &Assessed, band: f64) -> Vec<usize> {
+    let (v, turn) = point.samples();
     let mut set: Vec<usize> = Vec::new();
-    for j in active_extrema(sweep, band) {
+    for j in active_extrema(point, band) {
         for k in [j.wrapping_sub(1), j, j + 1] {
-            if k < s.len() && s[k].turn == s[j].turn && !set.contains(&k) {
+            if k < v.len() && turn[k] == turn[j] && !set.contains(&k) {
                 set.push(k);
             }
         }
@@ -158,15 +186,17 @@ struct State {
     /// The problem whose precision points are the sweep's constraint angles (what `step_data`
     /// reads the rows' normalization from), built once per point rather than once per QP.
     sweep_problem: Problem,
+    /// The robust criterion's rows (`robust_minimax` only).
+    robust: Option<RobustRows>,
 }
 
 impl Sqp {
     /// The merit `Phi` of a point (see the module docs).
     fn minimax_merit(&self, point: &Assessed) -> f64 {
-        if !point.sweep.max_abs_deg.is_finite() {
+        if !point.sweep.max_abs_deg.is_finite() || !point.criterion().is_finite() {
             return f64::INFINITY;
         }
-        point.sweep.max_abs_deg + self.settings.violation_price * point.penalty.sqrt()
+        point.criterion() + self.settings.violation_price * point.penalty.sqrt()
     }
 
     /// The sweep linearized at `point` (counted).
@@ -180,7 +210,13 @@ impl Sqp {
             error_gradients.column_mut(j).scale_mut(*s);
         }
         let angles = constraint_angles_deg(problem.objective(), &point.sweep);
+        let ranges = Self::ranges(problem);
+        let robust = point
+            .robust
+            .as_ref()
+            .map(|r| r.linearize(evaluator, &point.z, &ranges));
         State {
+            robust,
             scaled_errors: error_gradients,
             constraints: FreeLinearization {
                 objective: point.value,
@@ -205,45 +241,53 @@ impl Sqp {
     ) -> Option<(Vec<f64>, f64, f64, Vec<usize>)> {
         let n = point.z.len();
         let data = self.step_data(&state.sweep_problem, &point.z, &state.constraints, radius);
-        let active = active_set(&point.sweep, self.settings.exchange_band);
-        let eps: Vec<f64> = active
-            .iter()
-            .map(|&j| point.sweep.samples[j].error_deg)
-            .collect();
-        // v = (u, t, sigma).
-        let nv = n + 2;
+        let active = active_set(point, self.settings.exchange_band);
+        // v = (u, t, sigma), and for the robust criterion (u, t, s, sigma) with the auxiliary
+        // variables s of its absolute values (`robust.rs`).
+        let auxiliary = state.robust.as_ref().map_or(0, |r| r.auxiliary(&active));
+        let nv = n + 2 + auxiliary;
         let mut p = DMatrix::zeros(nv, nv);
         for i in 0..n {
             p[(i, i)] = self.settings.regularization;
         }
         let mut q = vec![0.0; nv];
-        q[n] = 1.0 / point.sweep.max_abs_deg.max(f64::MIN_POSITIVE);
-        q[n + 1] = self.settings.slack_penalty;
-        let mut extra = Vec::with_capacity(2 * active.len());
-        for (k, &j) in active.iter().enumerate() {
-            // eps_j + E_j S u <= t and -(eps_j + E_j S u) <= t.
-            let mut plus = vec![0.0; nv];
-            let mut minus = vec![0.0; nv];
-            for i in 0..n {
-                plus[i] = state.scaled_errors[(j, i)];
-                minus[i] = -state.scaled_errors[(j, i)];
+        q[n] = 1.0 / point.criterion().max(f64::MIN_POSITIVE);
+        q[nv - 1] = self.settings.slack_penalty;
+        let extra = match &state.robust {
+            Some(rows) => rows.epigraph(&active, n, nv),
+            None => {
+                let mut extra = Vec::with_capacity(2 * active.len());
+                for &j in &active {
+                    // eps_j + E_j S u <= t and -(eps_j + E_j S u) <= t.
+                    let eps = point.sweep.samples[j].error_deg;
+                    let mut plus = vec![0.0; nv];
+                    let mut minus = vec![0.0; nv];
+                    for i in 0..n {
+                        plus[i] = state.scaled_errors[(j, i)];
+                        minus[i] = -state.scaled_errors[(j, i)];
+                    }
+                    plus[n] = -1.0;
+                    minus[n] = -1.0;
+                    extra.push((plus, -eps));
+                    extra.push((minus, eps));
+                }
+                extra
             }
-            plus[n] = -1.0;
-            minus[n] = -1.0;
-            extra.push((plus, -eps[k]));
-            extra.push((minus, eps[k]));
-        }
+        };
         let solution = self.solve_qp(&data, &p, &q, &extra, binding, false)?;
         let v = solution.v;
         let u = v[..n].to_vec();
-        let model_max = active
-            .iter()
-            .map(|&j| {
-                let row = state.scaled_errors.row(j);
-                let slope: f64 = (0..n).map(|i| row[i] * u[i]).sum();
-                (point.sweep.samples[j].error_deg + slope).abs()
-            })
-            .fold(0.0_f64, f64::max);
+        let model_max = match &state.robust {
+            Some(rows) => rows.model_max(&active, &u),
+            None => active
+                .iter()
+                .map(|&j| {
+                    let row = state.scaled_errors.row(j);
+                    let slope: f64 = (0..n).map(|i| row[i] * u[i]).sum();
+                    (point.sweep.samples[j].error_deg + slope).abs()
+                })
+                .fold(0.0_f64, f64::max),
+        };
         // The constraints' model violation in the units of P (unnormalized), over every row.
         let ranges = Self::ranges(problem);
         let d = DVector::from_iterator(n, u.iter().zip(&ranges).map(|(u, s)| u * s));
@@ -293,7 +337,7 @@ impl Sqp {
                     continue;
                 };
                 binding = bound;
-                point.gap = point.sweep.max_abs_deg - model_max;
+                point.gap = point.criterion() - model_max;
                 if let Some(b) = best.as_mut().filter(|b| b.z == point.z) {
                     b.gap = point.gap;
                 }
@@ -307,7 +351,7 @@ impl Sqp {
                     radius *= settings.shrink;
                 } else {
                     let trial_z = trial_point(problem, &point.z, &u, &ranges);
-                    let trial = Assessed::at(evaluator, trial_z);
+                    let trial = Assessed::at(evaluator, trial_z, point.robust.is_some());
                     let trial_merit = self.minimax_merit(&trial);
                     let ratio = (merit - trial_merit) / predicted;
                     let (accepted, next) =
@@ -317,7 +361,7 @@ impl Sqp {
                         if trial.feasible()
                             && best
                                 .as_ref()
-                                .is_none_or(|b| trial.sweep.max_abs_deg < b.sweep.max_abs_deg)
+                                .is_none_or(|b| trial.criterion() < b.criterion())
                         {
                             best = Some(trial.clone());
                         }
@@ -348,6 +392,7 @@ impl Sqp {
     ) -> SolverOutput {
         let problem = evaluator.problem();
         let ranges = Self::ranges(problem);
+        let robust = self.settings.objective == SqpObjective::RobustMinimax;
         let mut best: Option<Assessed> = None;
         let mut assessed: Vec<Vec<f64>> = Vec::new();
         for start in starts {
@@ -356,7 +401,7 @@ impl Sqp {
                 continue;
             }
             assessed.push(z.clone());
-            let point = Assessed::at(evaluator, z);
+            let point = Assessed::at(evaluator, z, robust);
             if point.feasible() {
                 prefer(evaluator, &mut best, point);
             }
@@ -372,10 +417,10 @@ impl Sqp {
             if evaluator.exhausted() {
                 break;
             }
-            let from = Assessed::at(evaluator, local.z);
+            let from = Assessed::at(evaluator, local.z, robust);
             let (found, end) = self.exchange_run(evaluator, from);
             if let Some(point) = found {
-                add_candidate(&mut candidates, &ranges, point.sweep.max_abs_deg, &point.z);
+                add_candidate(&mut candidates, &ranges, point.criterion(), &point.z);
                 let gap = if end.z == point.z { end.gap } else { point.gap };
                 prefer(evaluator, &mut best, Assessed { gap, ..point });
             }
@@ -402,7 +447,7 @@ impl Sqp {
 fn prefer(evaluator: &mut Evaluator<'_>, best: &mut Option<Assessed>, point: Assessed) {
     if best
         .as_ref()
-        .is_none_or(|b| point.sweep.max_abs_deg < b.sweep.max_abs_deg)
+        .is_none_or(|b| point.criterion() < b.criterion())
     {
         evaluator.prefer(point.value, &point.z);
         evaluator.certify(point.certificate());

@@ -125,6 +125,7 @@
 mod least_squares;
 mod minimax;
 mod qp;
+mod robust;
 mod trust_region;
 
 pub use least_squares::{LeastSquaresStep, StepMethod, StepPath};
