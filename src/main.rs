@@ -636,6 +636,21 @@ fn evaluate(
     for note in notes {
         eprintln!("note: --design: {note} (evaluated all the same; optimization stays in bounds)");
     }
+    // The manifest's [tolerance] gives the samples and the adjustment (its runs' analysis, so a
+    // run's seed repeats its columns exactly); --tolerance the half-widths.
+    let tolerance = tolerance.map(
+        |(t, seed)| match manifest.as_ref().and_then(|m| m.tolerance) {
+            Some(table) => (
+                tolerance::Tolerance {
+                    length: t.length,
+                    angle: t.angle,
+                    ..table
+                },
+                seed,
+            ),
+            None => (t, seed),
+        },
+    );
     let objective = Objective::new(vehicle, &settings, configuration);
     let metrics = metrics::evaluate(&objective, &x, settings.sweep_points);
     let mut writer = csv::Writer::from_writer(Vec::new());
