@@ -1,4 +1,4 @@
-//! How a design holds when it is built (docs/model.md#built-dimensions): its built dimensions, each link and angle on its
+//! How a design holds when it is built (docs/tolerance.md): its built dimensions, each link and angle on its
 //! own, within a tolerance box, with the alignment shop's toe adjustment.
 //!
 //! # The built linkage
