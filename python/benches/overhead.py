@@ -12,7 +12,10 @@ machine may be shared).
 """
 
 import argparse
+import csv
 import os
+import re
+import tempfile
 import time
 from pathlib import Path
 
@@ -76,6 +79,40 @@ def main():
     print(f"one design per call: {t_single * 1e6:.3f} us per call")
     overhead = (t_single - t_batch) * 1e6
     print(f"one call's overhead beyond the batch's per-design time: {overhead:.3f} us (target 2)")
+
+    # steerbench.run: a solver that spends a budget of 1e5 on ten batches of the designs above,
+    # timed by the runner (its wall_ms) against the same batches on a problem of load_manifest.
+    with tempfile.TemporaryDirectory() as tmp:
+        text = (REPO / "experiments" / "paper.toml").read_text()
+        text = re.sub(r"(?m)^replicates = .*$", "replicates = 1", text)
+        text = re.sub(r"(?m)^configurations = .*$", "configurations = [[-1, -1, -1]]", text)
+        manifest = Path(tmp) / "paper.toml"
+        manifest.write_text(text)
+        chunks = 100_000 // n
+
+        def batches(problem, seed):
+            for _ in range(chunks):
+                problem(xs)
+
+        def direct():
+            p = fresh()
+            t = time.perf_counter()
+            batches(p, 0)
+            return time.perf_counter() - t
+
+        t_direct = min(direct() for _ in range(args.repeat))
+        walls = []
+        for k in range(args.repeat):
+            out = Path(tmp) / f"out{k}"
+            steerbench.run(manifest, {"batches": batches}, out=out, threads=1)
+            with (out / "runs.csv").open() as f:
+                walls.append(float(next(csv.DictReader(f))["wall_ms"]) / 1e3)
+        added = (min(walls) - t_direct) / (chunks * n) * 1e6
+        print(
+            f"steerbench.run: {chunks * n} evaluations in {min(walls):.4f} s against "
+            f"{t_direct:.4f} s on a load_manifest problem: {added:.3f} us added per evaluation "
+            "(target 1)"
+        )
 
 
 if __name__ == "__main__":
