@@ -28,12 +28,13 @@ use std::collections::BTreeMap;
 use super::format::{configuration_label, sig};
 use super::stats::{self, MannWhitney, PMethod, Resolution, Wilcoxon};
 use super::{
-    ALPHA, ERROR_TARGETS_DEG, FAILED_RUN_PENALTY_DEG, Group, Results, Source, configuration_slug,
-    run_order, score, succeeds,
+    ALPHA, ERROR_TARGETS_DEG, FAILED_RUN_PENALTY_DEG, Group, Results, Source, bucket,
+    configuration_slug, run_order, score, score_with, succeeds,
 };
 use crate::experiment::anytime;
 use crate::experiment::manifest::ReportSettings;
 use crate::experiment::records::{AnytimeRecord, RunRecord};
+use crate::model::tolerance::{Adjust, Tolerance};
 use crate::model::{Configuration, Metrics, Status, Turns};
 
 /// Multiples of the best `F` of a scenario (rounded up to the `anytime` grid) at which ERT is
@@ -223,6 +224,9 @@ pub struct Pairwise {
     pub a12: Option<f64>,
     /// The verdict.
     pub verdict: Verdict,
+    /// True when both have an ok run, each with a value ([`pairwise_on`]): a pair that is not is
+    /// `not_comparable` and untested.
+    pub comparable: bool,
 }
 
 impl Pairwise {
@@ -264,78 +268,99 @@ impl Pairwise {
     }
 }
 
-/// Ok runs and all runs of a group.
-fn ok_count(group: &Group) -> (usize, usize) {
-    let ok = group.runs.iter().filter(|r| r.status == Status::Ok).count();
-    (ok, group.runs.len())
+/// What an ok run is compared on: its max structural error (the score's), or another measure of
+/// its design ([`worst_case_value`]); `None` where the run has none.
+pub type Value = fn(&RunRecord) -> Option<f64>;
+
+/// An ok run's max structural error: what [`score`] ranks.
+pub fn error_value(run: &RunRecord) -> Option<f64> {
+    Some(run.max_err_deg)
 }
 
-/// Median max error over the ok runs of a group.
-fn ok_median(group: &Group) -> f64 {
-    stats::median(&ok_errors(&group.runs))
+/// An ok run's worst case when built (`tol_worst_err_deg`); `None` when it was not analysed.
+pub fn worst_case_value(run: &RunRecord) -> Option<f64> {
+    run.tol_worst_err_deg
 }
 
-fn ok_errors(runs: &[RunRecord]) -> Vec<f64> {
+/// Ok runs with a value, and all runs, of a group.
+fn ok_count(group: &Group, value: Value) -> (usize, usize) {
+    (ok_values(&group.runs, value).len(), group.runs.len())
+}
+
+/// The values of the ok runs that have one.
+fn ok_values(runs: &[RunRecord], value: Value) -> Vec<f64> {
     runs.iter()
         .filter(|r| r.status == Status::Ok)
-        .map(|r| r.max_err_deg)
+        .filter_map(value)
         .collect()
 }
 
-/// The scores of two groups paired by (replicate, seed), when every run of each has exactly one
-/// partner; `None` otherwise.
-fn paired_scores(a: &Group, b: &Group) -> Option<(Vec<f64>, Vec<f64>)> {
+/// The runs of two groups paired by (replicate, seed), as indices `(in a, in b)`, when every run
+/// of each has exactly one partner; `None` otherwise.
+fn pairing(a: &Group, b: &Group) -> Option<Vec<(usize, usize)>> {
     if a.runs.len() != b.runs.len() {
         return None;
     }
-    let mut x = Vec::new();
-    let mut y = Vec::new();
-    for run in &a.runs {
-        let mut partners = b
-            .runs
-            .iter()
-            .filter(|o| o.replicate == run.replicate && o.seed == run.seed);
-        let other = partners.next()?;
-        if partners.next().is_some() {
-            return None;
-        }
-        x.push(score(run));
-        y.push(score(other));
-    }
-    Some((x, y))
+    a.runs
+        .iter()
+        .enumerate()
+        .map(|(i, run)| {
+            let mut partners = b
+                .runs
+                .iter()
+                .enumerate()
+                .filter(|(_, o)| o.replicate == run.replicate && o.seed == run.seed);
+            let (j, _) = partners.next()?;
+            if partners.next().is_some() {
+                return None;
+            }
+            Some((i, j))
+        })
+        .collect()
 }
 
-/// Compares two groups (no correction yet; the verdict is set by [`correct`]).
+/// Compares two groups on their scores (no correction yet; the verdict is set by [`correct`]).
 pub fn pairwise(a: &Group, b: &Group, resolution: Resolution) -> Pairwise {
-    let (ok_a, ok_b) = (ok_count(a), ok_count(b));
-    let scores_a: Vec<f64> = a.runs.iter().map(score).collect();
-    let scores_b: Vec<f64> = b.runs.iter().map(score).collect();
-    let pooled = stats::resolve(&[scores_a.clone(), scores_b.clone()].concat(), resolution);
-    let (ra, rb) = pooled.split_at(scores_a.len());
-    let comparable = ok_a.0 > 0 && ok_b.0 > 0;
-    let paired = paired_scores(a, b);
+    pairwise_on(a, b, resolution, error_value)
+}
+
+/// [`pairwise`] on another value of an ok run, scored by [`score_with`] (failed runs at the
+/// penalty, as in [`pairwise`]); the medians are of the ok runs' values. Two groups are
+/// comparable when each has an ok run and every ok run of both has a value.
+pub fn pairwise_on(a: &Group, b: &Group, resolution: Resolution, value: Value) -> Pairwise {
+    let (ok_a, ok_b) = (ok_count(a, value), ok_count(b, value));
+    let scores = |g: &Group| -> Option<Vec<f64>> {
+        g.runs.iter().map(|r| score_with(r, value(r))).collect()
+    };
+    let (scores_a, scores_b) = (scores(a), scores(b));
+    let comparable = ok_a.0 > 0 && ok_b.0 > 0 && scores_a.is_some() && scores_b.is_some();
+    let pairing = pairing(a, b);
     let mut out = Pairwise {
         a: a.solver.clone(),
         b: b.solver.clone(),
         ok_a,
         ok_b,
-        median_a: ok_median(a),
-        median_b: ok_median(b),
-        paired: paired.is_some(),
-        pairs: paired.as_ref().map_or(0, |(x, _)| x.len()),
+        median_a: stats::median(&ok_values(&a.runs, value)),
+        median_b: stats::median(&ok_values(&b.runs, value)),
+        paired: pairing.is_some(),
+        pairs: pairing.as_ref().map_or(0, Vec::len),
         test: None,
         p_holm: None,
         hodges_lehmann: None,
-        a12: comparable
-            .then(|| stats::a12_lower_better(ra, rb))
-            .flatten(),
+        a12: None,
         verdict: Verdict::NotComparable,
+        comparable,
     };
-    if !comparable {
+    let (true, Some(scores_a), Some(scores_b)) = (comparable, scores_a, scores_b) else {
         return out;
-    }
-    match paired {
-        Some((x, y)) => {
+    };
+    let pooled = stats::resolve(&[scores_a.clone(), scores_b.clone()].concat(), resolution);
+    let (ra, rb) = pooled.split_at(scores_a.len());
+    out.a12 = stats::a12_lower_better(ra, rb);
+    match pairing {
+        Some(pairs) => {
+            let x: Vec<f64> = pairs.iter().map(|&(i, _)| scores_a[i]).collect();
+            let y: Vec<f64> = pairs.iter().map(|&(_, j)| scores_b[j]).collect();
             let d = stats::resolved_differences(&x, &y, resolution);
             out.hodges_lehmann = Some(stats::hodges_lehmann(&d) + 0.0);
             out.test = stats::wilcoxon_of_differences(&d).map(Test::Wilcoxon);
@@ -371,7 +396,7 @@ pub fn correct(family: &mut [Pairwise]) {
         };
     }
     for c in family.iter_mut().filter(|c| c.test.is_none()) {
-        c.verdict = if c.ok_a.0 > 0 && c.ok_b.0 > 0 {
+        c.verdict = if c.comparable {
             Verdict::NoDifference
         } else {
             Verdict::NotComparable
@@ -404,7 +429,7 @@ impl GroupStats {
     ) -> GroupStats {
         let count = |s: Status| group.runs.iter().filter(|r| r.status == s).count();
         let objectives: Vec<f64> = group.runs.iter().map(|r| r.objective).collect();
-        let errors = ok_errors(&group.runs);
+        let errors = ok_values(&group.runs, error_value);
         let successes = error_targets
             .iter()
             .map(|(_, t)| group.runs.iter().filter(|r| succeeds(r, *t)).count())
@@ -503,6 +528,8 @@ pub struct ScenarioSummary {
     pub pairs: Vec<Pairwise>,
     /// The headline.
     pub headline: Headline,
+    /// How the designs hold when built; `None` when the report has no tolerance columns.
+    pub built: Option<Built>,
 }
 
 impl ScenarioSummary {
@@ -518,6 +545,146 @@ impl ScenarioSummary {
             }
         })
     }
+}
+
+/// The tolerance box of a report's `tol_` columns, as its folders' manifests state it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BuiltBox {
+    /// Every folder with a `[tolerance]` table states this one.
+    Stated(Tolerance),
+    /// No folder's manifest has the table (the columns came from elsewhere).
+    Unstated,
+    /// The folders' tables differ.
+    Differing,
+}
+
+impl BuiltBox {
+    /// The box of `results`' tolerance columns; `None` when no run has `tol_worst_err_deg`.
+    pub fn of(results: &Results) -> Option<BuiltBox> {
+        if !results.runs.iter().any(|r| r.tol_worst_err_deg.is_some()) {
+            return None;
+        }
+        let boxes: Vec<Tolerance> = results.sources.iter().filter_map(|s| s.tolerance).collect();
+        Some(match boxes.split_first() {
+            None => BuiltBox::Unstated,
+            Some((first, rest)) if rest.iter().all(|t| t == first) => BuiltBox::Stated(*first),
+            Some(_) => BuiltBox::Differing,
+        })
+    }
+
+    /// The box as the headline, captions and figures name it: `±0.05 cm / ±0.1°`.
+    pub fn label(&self) -> String {
+        match self {
+            BuiltBox::Stated(t) => format!("±{} cm / ±{}°", t.length, t.angle),
+            BuiltBox::Unstated => "the box in manifest.toml".into(),
+            BuiltBox::Differing => "the boxes in the folders' manifest.toml (they differ)".into(),
+        }
+    }
+
+    /// What was done to a built linkage before it was measured, for the captions.
+    pub fn adjustment(&self) -> &'static str {
+        match self {
+            BuiltBox::Stated(t) if t.adjust == Adjust::None => "as built, not adjusted",
+            BuiltBox::Stated(_) => "after the toe adjustment",
+            _ => "after the adjustment its manifest names",
+        }
+    }
+}
+
+/// How one solver's designs hold when built, in one scenario: the `tol_` columns of its ok runs.
+#[derive(Debug, Clone)]
+pub struct BuiltStats {
+    /// Solver label.
+    pub solver: String,
+    /// Number of runs.
+    pub runs: usize,
+    /// Ok runs whose design was analysed over the box.
+    pub analysed: usize,
+    /// Its best design: the ok run first in [`run_order`], the run the report ranks best.
+    pub best: Option<RunRecord>,
+    /// Its median design: the lower median of its ok runs in [`run_order`] (of `n`, the one at
+    /// `(n - 1) / 2` from 0), so that it is one real design, not an average of two.
+    pub median: Option<RunRecord>,
+    /// Median `tol_worst_err_deg` over the analysed ok runs (`NaN` without one).
+    pub median_worst: f64,
+}
+
+impl BuiltStats {
+    /// The statistics of a group.
+    pub fn of(group: &Group, settings: &ReportSettings) -> BuiltStats {
+        let mut ok: Vec<&RunRecord> = group
+            .runs
+            .iter()
+            .filter(|r| r.status == Status::Ok)
+            .collect();
+        ok.sort_by(|a, b| run_order(a, b, settings));
+        let worst = ok_values(&group.runs, worst_case_value);
+        BuiltStats {
+            solver: group.solver.clone(),
+            runs: group.runs.len(),
+            analysed: worst.len(),
+            best: ok.first().map(|r| (*r).clone()),
+            median: ok.get(ok.len().saturating_sub(1) / 2).map(|r| (*r).clone()),
+            median_worst: stats::median(&worst),
+        }
+    }
+}
+
+/// How the designs of one scenario hold when built.
+#[derive(Debug, Clone)]
+pub struct Built {
+    /// One row per solver, in the scenario's order.
+    pub groups: Vec<BuiltStats>,
+    /// Every pair compared on the worst case ([`pairwise_on`] with [`worst_case_value`]),
+    /// Holm-corrected within the scenario as a family of its own.
+    pub pairs: Vec<Pairwise>,
+    /// The most robust solver ([`most_robust`]), when one has an analysed ok run.
+    pub robust: Option<usize>,
+}
+
+impl Built {
+    /// The designs of one scenario, `best` the index of its headline's best solver.
+    fn of(
+        groups: &[Group],
+        best: Option<usize>,
+        settings: &ReportSettings,
+        resolution: Resolution,
+    ) -> Built {
+        let stats: Vec<BuiltStats> = groups.iter().map(|g| BuiltStats::of(g, settings)).collect();
+        let mut pairs = Vec::new();
+        for (i, a) in groups.iter().enumerate() {
+            for b in &groups[i + 1..] {
+                pairs.push(pairwise_on(a, b, resolution, worst_case_value));
+            }
+        }
+        correct(&mut pairs);
+        let robust = most_robust(&stats, best, resolution);
+        Built {
+            groups: stats,
+            pairs,
+            robust,
+        }
+    }
+}
+
+/// The most robust solver: the lowest median worst case over its analysed ok runs, medians in one
+/// bucket of the error resolution tying; a tie goes to the headline's `best` (the most accurate
+/// is then also the most robust), then to more analysed runs, then to the manifest's order.
+pub fn most_robust(
+    groups: &[BuiltStats],
+    best: Option<usize>,
+    resolution: Resolution,
+) -> Option<usize> {
+    let resolved = |i: usize| bucket(groups[i].median_worst, resolution.absolute);
+    (0..groups.len())
+        .filter(|&i| groups[i].analysed > 0)
+        .min_by(|&i, &j| {
+            resolved(i)
+                .total_cmp(&resolved(j))
+                .then((Some(j) == best).cmp(&(Some(i) == best)))
+                .then(groups[j].analysed.cmp(&groups[i].analysed))
+                .then(i.cmp(&j))
+        })
 }
 
 /// The best design of a configuration, re-evaluated.
@@ -587,6 +754,9 @@ pub struct Summary {
     /// Solvers whose runs minimize the dense-sweep max error instead of `F` (`objective_kind =
     /// minimax`, docs/objective.md#minimax-over-the-dense-sweep), in order of first appearance: the tables mark them.
     pub minimax_solvers: Vec<String>,
+    /// The tolerance box of the `tol_` columns; `None` when no run has them (then no scenario
+    /// has [`ScenarioSummary::built`]).
+    pub built_box: Option<BuiltBox>,
 }
 
 /// The `F` targets of a scenario: [`F_TARGET_DECADES`] decades above its best `F` seen (the
@@ -640,17 +810,11 @@ fn headline(
     let mut candidates: Vec<usize> = (0..groups.len()).filter(|&i| groups[i].ok > 0).collect();
     // Sorting needs a total order, which "within the resolution of each other" is not (it is not
     // transitive): median scores tie when they fall in one resolution-wide bucket.
-    let bucket = |x: f64| {
-        if resolution.absolute > 0.0 && x.is_finite() {
-            (x / resolution.absolute).floor()
-        } else {
-            x
-        }
-    };
+    let resolved = |x: f64| bucket(x, resolution.absolute);
     candidates.sort_by(|&i, &j| {
         let (si, sj) = (groups[i].median_score, groups[j].median_score);
-        bucket(si)
-            .total_cmp(&bucket(sj))
+        resolved(si)
+            .total_cmp(&resolved(sj))
             .then(groups[j].ok.cmp(&groups[i].ok))
             .then(i.cmp(&j))
     });
@@ -751,6 +915,7 @@ impl Summary {
             .collect();
         budgets.push(results.manifest.budget);
         let grouped = results.grouped();
+        let built_box = BuiltBox::of(results);
         let scenarios: Vec<ScenarioSummary> = grouped
             .iter()
             .map(|c| {
@@ -770,6 +935,8 @@ impl Summary {
                 correct(&mut pairs);
                 let headline =
                     headline(&groups, &pairs, resolution, results.settings.usable_err_deg);
+                let built = built_box
+                    .map(|_| Built::of(&c.groups, headline.best, &results.settings, resolution));
                 ScenarioSummary {
                     key: c.key(),
                     error_targets,
@@ -777,6 +944,7 @@ impl Summary {
                     groups,
                     pairs,
                     headline,
+                    built,
                 }
             })
             .collect();
@@ -811,6 +979,7 @@ impl Summary {
             ranking,
             best,
             minimax_solvers: minimax_solvers(results),
+            built_box,
         }
     }
 }

@@ -31,6 +31,7 @@ use std::path::{Path, PathBuf};
 
 use crate::experiment::manifest::{self, Manifest, ReportSettings};
 use crate::experiment::records::{self, AnytimeRecord, RunRecord, TraceRecord};
+use crate::model::tolerance::Tolerance;
 use crate::model::{Configuration, Mechanism, Metrics, Objective, Status, metrics};
 
 /// The error targets (degrees of max structural error) at which success rates are reported,
@@ -86,6 +87,8 @@ pub struct Source {
     pub solvers: usize,
     /// Its number of runs.
     pub runs: usize,
+    /// Its manifest's `[tolerance]` box, the one its `tol_` columns were computed over.
+    pub tolerance: Option<Tolerance>,
 }
 
 /// The configurations that `runs` hold, in the manifest's order, then any others in the order of
@@ -382,6 +385,7 @@ impl Results {
                 configurations: configurations_present(&folder.manifest, &folder.runs),
                 solvers: labels.len(),
                 runs: folder.runs.len(),
+                tolerance: folder.manifest.tolerance,
             })
             .collect();
         let mut results = Results {
@@ -599,14 +603,17 @@ pub fn configuration_slug(configuration: Configuration) -> String {
 /// (a non-finite error counts as 180 degrees), [`FAILED_RUN_PENALTY_DEG`] for any other
 /// status (`flipped`, `unassembled`, `below_floor`).
 pub fn score(run: &RunRecord) -> f64 {
+    score_with(run, Some(run.max_err_deg)).expect("an error to score")
+}
+
+/// The score of a run with `value` in place of an ok run's max error, by [`score`]'s rule: so
+/// that another measure of an ok run (its worst case when built) is compared as the error is.
+/// `None` for an ok run without a value.
+pub fn score_with(run: &RunRecord, value: Option<f64>) -> Option<f64> {
     if run.status != Status::Ok {
-        return FAILED_RUN_PENALTY_DEG;
+        return Some(FAILED_RUN_PENALTY_DEG);
     }
-    if run.max_err_deg.is_finite() {
-        run.max_err_deg
-    } else {
-        180.0
-    }
+    value.map(|v| if v.is_finite() { v } else { 180.0 })
 }
 
 /// Order of runs from best to worst: by [`score`], then objective, each compared at the report's
@@ -617,13 +624,6 @@ pub fn score(run: &RunRecord) -> f64 {
 /// resolution is an absolute one in `ln F`). Two values in one bucket tie; a zero resolution
 /// compares the values themselves.
 pub fn run_order(a: &RunRecord, b: &RunRecord, settings: &ReportSettings) -> std::cmp::Ordering {
-    fn bucket(x: f64, step: f64) -> f64 {
-        if step > 0.0 && x.is_finite() {
-            (x / step).floor()
-        } else {
-            x
-        }
-    }
     let objective_bucket = |f: f64| {
         if f > 0.0 && f.is_finite() {
             bucket(f.ln(), settings.objective_resolution)
@@ -643,6 +643,16 @@ pub fn run_order(a: &RunRecord, b: &RunRecord, settings: &ReportSettings) -> std
         .then(a.solver.cmp(&b.solver))
         .then(a.replicate.cmp(&b.replicate))
         .then(a.run.cmp(&b.run))
+}
+
+/// The resolution-wide bucket of `x` that sorting compares in place of `x` ([`run_order`]):
+/// `floor(x / step)`, or `x` itself for a zero step or a non-finite `x`.
+pub fn bucket(x: f64, step: f64) -> f64 {
+    if step > 0.0 && x.is_finite() {
+        (x / step).floor()
+    } else {
+        x
+    }
 }
 
 /// A run succeeds at an error target when its status is `ok` and `max_err_deg <= target`.
