@@ -535,16 +535,22 @@ pub struct ScenarioSummary {
 impl ScenarioSummary {
     /// The comparison of two solvers (in either order) and whether it is stored as `(a, b)`.
     pub fn pair(&self, a: &str, b: &str) -> Option<(&Pairwise, bool)> {
-        self.pairs.iter().find_map(|p| {
-            if p.a == a && p.b == b {
-                Some((p, true))
-            } else if p.a == b && p.b == a {
-                Some((p, false))
-            } else {
-                None
-            }
-        })
+        find_pair(&self.pairs, a, b)
     }
+}
+
+/// The comparison of two solvers among `pairs` (in either order) and whether it is stored as
+/// `(a, b)`.
+pub fn find_pair<'p>(pairs: &'p [Pairwise], a: &str, b: &str) -> Option<(&'p Pairwise, bool)> {
+    pairs.iter().find_map(|p| {
+        if p.a == a && p.b == b {
+            Some((p, true))
+        } else if p.a == b && p.b == a {
+            Some((p, false))
+        } else {
+            None
+        }
+    })
 }
 
 /// The tolerance box of a report's `tol_` columns, as its folders' manifests state it.

@@ -1,5 +1,7 @@
 //! The machine-readable statistics beside `summary.md` (docs/statistics.md): `stats.csv`, one row per solver
-//! and scenario, and `comparisons.csv`, one row per pair of solvers and scenario. The columns
+//! and scenario, and `comparisons.csv`, one row per pair of solvers and scenario; with tolerance
+//! columns also `tolerance.csv` (how the designs hold when built, per solver and scenario) and
+//! `tolerance-comparisons.csv` (the worst-case comparisons, in `comparisons.csv`'s columns). The columns
 //! docs/results-folder.md names first come first, in that order; more follow (only ever appended: `comparisons.csv` ends with
 //! how each p was computed, its Monte Carlo standard error and the smallest attainable p). A
 //! sweep's values, when the scenario key carries them, go last, one column per swept field.
@@ -9,7 +11,7 @@
 
 use serde::Serialize;
 
-use super::analysis::{Summary, Test};
+use super::analysis::{Pairwise, ScenarioSummary, Summary, Test};
 use crate::experiment::records::sign_columns;
 
 /// One row of `stats.csv`.
@@ -71,6 +73,31 @@ struct ComparisonRow {
     min_attainable_p: Option<f64>,
 }
 
+/// One row of `tolerance.csv`: a solver's median worst case, then its best and median designs
+/// (`best_design_`, `median_design_` and the `runs.csv` column of that run).
+#[derive(Debug, Clone, Serialize)]
+struct BuiltRow {
+    t1: i8,
+    t2: Option<i8>,
+    t3: Option<i8>,
+    solver: String,
+    runs: usize,
+    /// Ok runs analysed over the box.
+    analysed: usize,
+    /// Median `tol_worst_err_deg` over them.
+    median_tol_worst_err_deg: Option<f64>,
+    best_design_replicate: Option<u64>,
+    best_design_max_err_deg: Option<f64>,
+    best_design_tol_nominal_err_deg: Option<f64>,
+    best_design_tol_worst_err_deg: Option<f64>,
+    best_design_tol_p95_err_deg: Option<f64>,
+    median_design_replicate: Option<u64>,
+    median_design_max_err_deg: Option<f64>,
+    median_design_tol_nominal_err_deg: Option<f64>,
+    median_design_tol_worst_err_deg: Option<f64>,
+    median_design_tol_p95_err_deg: Option<f64>,
+}
+
 fn finite(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
 }
@@ -116,6 +143,12 @@ successes_0_9_deg,successes_0_5_deg,successes_0_1_deg,below_floor,objective_min,
 const COMPARISONS_HEADER: &str = "t1,t2,t3,a,b,pairs,p_holm,a12,verdict,test,p,\
 hodges_lehmann_deg,ok_a,runs_a,ok_b,runs_b,median_err_a_deg,median_err_b_deg,p_method,\
 p_standard_error,min_attainable_p";
+
+const BUILT_HEADER: &str = "t1,t2,t3,solver,runs,analysed,median_tol_worst_err_deg,\
+best_design_replicate,best_design_max_err_deg,best_design_tol_nominal_err_deg,\
+best_design_tol_worst_err_deg,best_design_tol_p95_err_deg,median_design_replicate,\
+median_design_max_err_deg,median_design_tol_nominal_err_deg,median_design_tol_worst_err_deg,\
+median_design_tol_p95_err_deg";
 
 /// The text of `stats.csv`.
 pub fn stats_csv(summary: &Summary) -> Result<String, String> {
@@ -165,10 +198,64 @@ pub fn stats_csv(summary: &Summary) -> Result<String, String> {
 
 /// The text of `comparisons.csv`.
 pub fn comparisons_csv(summary: &Summary) -> Result<String, String> {
+    pairs_csv(summary, |s| &s.pairs)
+}
+
+/// The text of `tolerance-comparisons.csv`, the worst-case comparisons in the columns of
+/// `comparisons.csv` (its medians those of the worst case); `None` without tolerance columns.
+pub fn worst_case_comparisons_csv(summary: &Summary) -> Result<Option<String>, String> {
+    if summary.built_box.is_none() {
+        return Ok(None);
+    }
+    pairs_csv(summary, |s| s.built.as_ref().map_or(&[], |b| &b.pairs)).map(Some)
+}
+
+/// The text of `tolerance.csv`; `None` without tolerance columns.
+pub fn built_csv(summary: &Summary) -> Result<Option<String>, String> {
+    if summary.built_box.is_none() {
+        return Ok(None);
+    }
     let mut rows = Vec::new();
     for s in &summary.scenarios {
         let (t1, t2, t3) = sign_columns(s.key.configuration);
-        for c in &s.pairs {
+        for g in s.built.iter().flat_map(|b| &b.groups) {
+            let (best, median) = (g.best.as_ref(), g.median.as_ref());
+            rows.push((
+                BuiltRow {
+                    t1,
+                    t2,
+                    t3,
+                    solver: g.solver.clone(),
+                    runs: g.runs,
+                    analysed: g.analysed,
+                    median_tol_worst_err_deg: finite(g.median_worst),
+                    best_design_replicate: best.map(|r| r.replicate),
+                    best_design_max_err_deg: best.map(|r| r.max_err_deg),
+                    best_design_tol_nominal_err_deg: best.and_then(|r| r.tol_nominal_err_deg),
+                    best_design_tol_worst_err_deg: best.and_then(|r| r.tol_worst_err_deg),
+                    best_design_tol_p95_err_deg: best.and_then(|r| r.tol_p95_err_deg),
+                    median_design_replicate: median.map(|r| r.replicate),
+                    median_design_max_err_deg: median.map(|r| r.max_err_deg),
+                    median_design_tol_nominal_err_deg: median.and_then(|r| r.tol_nominal_err_deg),
+                    median_design_tol_worst_err_deg: median.and_then(|r| r.tol_worst_err_deg),
+                    median_design_tol_p95_err_deg: median.and_then(|r| r.tol_p95_err_deg),
+                },
+                s.key.sweep.clone(),
+            ));
+        }
+    }
+    write(&rows, BUILT_HEADER).map(Some)
+}
+
+/// The comparisons `of` each scenario, as `comparisons.csv` writes them.
+fn pairs_csv(
+    summary: &Summary,
+    of: impl Fn(&ScenarioSummary) -> &[Pairwise],
+) -> Result<String, String> {
+    let mut rows = Vec::new();
+    for s in &summary.scenarios {
+        let (t1, t2, t3) = sign_columns(s.key.configuration);
+        for c in of(s) {
             rows.push((
                 ComparisonRow {
                     t1,

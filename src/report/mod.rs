@@ -710,8 +710,9 @@ pub fn report_many_with(
     write_report_with(&results, out, choice)
 }
 
-/// Writes `summary.md`, `summary.tex`, `stats.csv`, `comparisons.csv` and the SVG figures under
-/// `figures/` into `dir`. Returns the files written, in a fixed order.
+/// Writes `summary.md`, `summary.tex`, `stats.csv`, `comparisons.csv` (with tolerance columns
+/// also `tolerance.csv` and `tolerance-comparisons.csv`) and the SVG figures under `figures/`
+/// into `dir`. Returns the files written, in a fixed order.
 pub fn write_report(results: &Results, dir: &Path) -> Result<Vec<PathBuf>, String> {
     write_report_with(results, dir, &figures::Choice::default())
 }
@@ -753,6 +754,12 @@ pub fn write_report_with(
         &machine::comparisons_csv(&summary)?,
         &mut written,
     )?;
+    if let Some(text) = machine::built_csv(&summary)? {
+        write(dir.join("tolerance.csv"), &text, &mut written)?;
+    }
+    if let Some(text) = machine::worst_case_comparisons_csv(&summary)? {
+        write(dir.join("tolerance-comparisons.csv"), &text, &mut written)?;
+    }
     let figures_dir = dir.join("figures");
     fs::create_dir_all(&figures_dir).map_err(|e| format!("{}: {e}", figures_dir.display()))?;
     for (name, svg) in figures {

@@ -4,11 +4,13 @@
 //! tables follow as an appendix. No table is wider than nine columns, so each fits a page.
 
 use super::analysis::{
-    GroupStats, LeftOut, Pairwise, ScenarioSummary, Summary, Test, key_label, key_slug,
+    Built, BuiltBox, GroupStats, LeftOut, Pairwise, ScenarioSummary, Summary, Test, Verdict,
+    find_pair, key_label, key_slug,
 };
 use super::format::{configuration_label, sig};
 use super::stats::{self, PMethod};
 use super::{FAILED_RUN_PENALTY_DEG, Source, design_cells, design_columns, figures};
+use crate::experiment::records::RunRecord;
 use crate::model::Configuration;
 
 /// A rank statistic (a multiple of 1/2): an integer, or one decimal.
@@ -207,17 +209,18 @@ fn headline_blocks(summary: &Summary, figures: &[String]) -> Vec<Block> {
                         .map(|(n, (l, _))| format!("{n}/{} ≤ {l}", g.runs))
                         .collect::<Vec<_>>()
                         .join(", ");
+                    let robust = robust_note(summary, s, best);
                     if !s.headline.usable {
                         vec![
                             label,
-                            format!("no usable design (best: {})", cell(best)),
+                            format!("no usable design (best: {}){robust}", cell(best)),
                             success,
                             "—".into(),
                         ]
                     } else {
                         vec![
                             label,
-                            cell(best),
+                            format!("{}{robust}", cell(best)),
                             success,
                             if others.is_empty() {
                                 "none".into()
@@ -237,13 +240,22 @@ fn headline_blocks(summary: &Summary, figures: &[String]) -> Vec<Block> {
     } else {
         ""
     };
+    let robust = if summary.built_box.is_some() {
+        " Where another solver's designs hold better when built (the lowest median worst case \
+         over the tolerance box, tol_worst_err_deg, over its ok runs; medians within the error \
+         resolution tie, and a tie goes to the best solver), it is named beside the best, with \
+         the paired comparison of their worst cases (Holm-adjusted)."
+    } else {
+        ""
+    };
     blocks.push(Block::Table(Table {
         caption: format!(
             "Per configuration: the best solver (lowest median score; ties within the resolution \
              go to more ok runs) with its median max structural error over ok runs, 95 % CI and \
              ok count; its successes at the error targets; and every other solver with an ok run \
              that it does not beat significantly (Holm-adjusted, tie-aware). A configuration \
-             whose best median score exceeds usable_err_deg = {}° has no usable design.{locks}",
+             whose best median score exceeds usable_err_deg = {}° has no usable design.{locks}\
+             {robust}",
             sig(summary.settings.usable_err_deg, 3)
         ),
         label: "tab:headline".into(),
@@ -343,6 +355,46 @@ fn headline_blocks(summary: &Summary, figures: &[String]) -> Vec<Block> {
         "Runtime ECDF over the F targets of every configuration, pooled",
     ));
     blocks
+}
+
+/// The headline's words on the most robust solver of a scenario when it is not the `best`:
+/// `; most robust when built: ga (median worst case 1.113° at ±0.05 cm / ±0.1°, 4/4 ok; worst
+/// case significantly below de's, Holm p = 0.0312)`. Empty without tolerance columns.
+fn robust_note(summary: &Summary, s: &ScenarioSummary, best: usize) -> String {
+    let (Some(built), Some(bx)) = (&s.built, &summary.built_box) else {
+        return String::new();
+    };
+    let Some(robust) = built.robust.filter(|&r| r != best) else {
+        return String::new();
+    };
+    let g = &built.groups[robust];
+    let other = &built.groups[best].solver;
+    let test = find_pair(&built.pairs, &g.solver, other).map_or(String::new(), |(p, forward)| {
+        let holm = p
+            .p_holm
+            .map_or(String::new(), |q| format!(", Holm p = {}", sig(q, 3)));
+        let (won, lost) = if forward {
+            (Verdict::ABetter, Verdict::BBetter)
+        } else {
+            (Verdict::BBetter, Verdict::ABetter)
+        };
+        match p.verdict {
+            v if v == won => format!("; worst case significantly below {other}'s{holm}"),
+            v if v == lost => format!("; worst case significantly above {other}'s{holm}"),
+            Verdict::NoDifference => {
+                format!("; worst case not significantly below {other}'s{holm}")
+            }
+            _ => String::new(),
+        }
+    });
+    format!(
+        "; most robust when built: {} (median worst case {}° at {}, {}/{} ok{test})",
+        shown(summary, &g.solver),
+        sig(g.median_worst, 4),
+        bx.label(),
+        g.analysed,
+        g.runs
+    )
 }
 
 /// An image of `figures/<file>` with its alternative text, when the report wrote that figure.
@@ -524,27 +576,17 @@ fn scenario_blocks(summary: &Summary, s: &ScenarioSummary, figures: &[String]) -
         &convergence,
         &format!("Best-so-far max structural error against evaluations, t = {label}"),
     ));
-    blocks.push(Block::Table(Table {
-        caption: format!(
+    blocks.push(verdicts_table(
+        format!(
             "Configuration {label}: pairwise verdicts (a_better: A has lower scores; \
              not_comparable: a solver without an ok run, nothing tested)."
         ),
-        label: format!("tab:verdicts-{slug}"),
-        header: [
-            "A",
-            "B",
-            "ok A",
-            "ok B",
-            "median err A",
-            "median err B",
-            "verdict",
-        ]
-        .map(String::from)
-        .to_vec(),
-        rows: s.pairs.iter().map(verdict_row).collect(),
-    }));
-    blocks.push(Block::Table(Table {
-        caption: format!(
+        format!("tab:verdicts-{slug}"),
+        "median err",
+        &s.pairs,
+    ));
+    blocks.push(tests_table(
+        format!(
             "Configuration {label}: the tests behind the verdicts: Wilcoxon signed-rank (paired \
              by replicate seed; V = W+ of A - B, tied pairs dropped) or Mann–Whitney U (U of A); \
              p from the complete permutation distribution given the ties unless marked (MC: \
@@ -552,7 +594,36 @@ fn scenario_blocks(summary: &Summary, s: &ScenarioSummary, figures: &[String]) -
              Holm-adjusted within the configuration; Hodges–Lehmann estimate of A - B (degrees, \
              paired); A12 above 0.5 favours A."
         ),
-        label: format!("tab:tests-{slug}"),
+        format!("tab:tests-{slug}"),
+        &s.pairs,
+    ));
+    if let (Some(built), Some(bx)) = (&s.built, &summary.built_box) {
+        blocks.extend(built_blocks(summary, s, built, bx, figures));
+    }
+    blocks
+}
+
+/// The pairwise verdicts of `pairs`, their medians headed `median` (`median err A`).
+fn verdicts_table(caption: String, label: String, median: &str, pairs: &[Pairwise]) -> Block {
+    let mut header: Vec<String> = ["A", "B", "ok A", "ok B"].map(String::from).to_vec();
+    header.extend([
+        format!("{median} A"),
+        format!("{median} B"),
+        "verdict".into(),
+    ]);
+    Block::Table(Table {
+        caption,
+        label,
+        header,
+        rows: pairs.iter().map(verdict_row).collect(),
+    })
+}
+
+/// The tests behind the verdicts of `pairs`.
+fn tests_table(caption: String, label: String, pairs: &[Pairwise]) -> Block {
+    Block::Table(Table {
+        caption,
+        label,
         header: [
             "A",
             "B",
@@ -566,8 +637,111 @@ fn scenario_blocks(summary: &Summary, s: &ScenarioSummary, figures: &[String]) -
         ]
         .map(String::from)
         .to_vec(),
-        rows: s.pairs.iter().map(test_row).collect(),
-    }));
+        rows: pairs.iter().map(test_row).collect(),
+    })
+}
+
+/// How the designs of one scenario hold when built: per solver its best and median designs with
+/// their tolerance columns, the worst-case figure, and the worst-case comparisons.
+fn built_blocks(
+    summary: &Summary,
+    s: &ScenarioSummary,
+    built: &Built,
+    bx: &BuiltBox,
+    figures: &[String],
+) -> Vec<Block> {
+    let label = key_label(&s.key);
+    let slug = key_slug(&s.key);
+    let deg = |x: Option<f64>| x.map_or_else(|| "—".to_string(), |x| sig(x, 4));
+    let design = |name: &str, run: &Option<RunRecord>| -> Vec<String> {
+        let mut cells = vec![name.to_string()];
+        match run {
+            None => cells.extend(std::iter::repeat_n("—".to_string(), 5)),
+            Some(r) => cells.extend([
+                r.replicate.to_string(),
+                sig(r.max_err_deg, 4),
+                deg(r.tol_nominal_err_deg),
+                deg(r.tol_worst_err_deg),
+                deg(r.tol_p95_err_deg),
+            ]),
+        }
+        cells
+    };
+    let rows = built
+        .groups
+        .iter()
+        .flat_map(|g| {
+            [("best", &g.best), ("median", &g.median)].map(|(name, run)| {
+                let mut row = vec![
+                    shown(summary, &g.solver),
+                    format!("{}/{}", g.analysed, g.runs),
+                    sig(g.median_worst, 4),
+                ];
+                row.extend(design(name, run));
+                row
+            })
+        })
+        .collect();
+    let samples = match bx {
+        BuiltBox::Stated(t) => format!(" of {} samples", t.samples),
+        _ => String::new(),
+    };
+    let bx_label = bx.label();
+    let mut blocks = vec![Block::Table(Table {
+        caption: format!(
+            "Configuration {label}: how the designs hold when built, over the tolerance box \
+             {bx_label} ({}; docs/model.md#tolerance-analysis). Per solver, its best design (the \
+             ok run the report ranks first: lowest score, then F) and its median design (the \
+             lower median of its ok runs in that order: of n, the one at (n - 1) / 2 from 0), \
+             each with its max err as designed (max_err_deg), built (the built linkage at the \
+             nominal dimensions, tol_nominal_err_deg), worst case (the largest max error found \
+             over the box, tol_worst_err_deg) and p95 (the Monte Carlo 95th percentile{samples}, \
+             tol_p95_err_deg); ok analysed: the ok runs whose design was analysed, out of the \
+             runs; median worst case: over them. Degrees.",
+            bx.adjustment()
+        ),
+        label: format!("tab:built-{slug}"),
+        header: [
+            "solver",
+            "ok analysed",
+            "median worst case",
+            "design",
+            "replicate",
+            "max err",
+            "built",
+            "worst case",
+            "p95",
+        ]
+        .map(String::from)
+        .to_vec(),
+        rows,
+    })];
+    blocks.extend(figure(
+        figures,
+        &figures::scenario_file(figures::TOLERANCE_FIGURE, &s.key),
+        &format!("Worst case when built against nominal max error, t = {label}"),
+    ));
+    blocks.push(verdicts_table(
+        format!(
+            "Configuration {label}: pairwise verdicts on the worst case when built over \
+             {bx_label}: tol_worst_err_deg of an ok run, {FAILED_RUN_PENALTY_DEG} for a failed \
+             one, tied, tested and Holm-adjusted (within the configuration, a family apart from \
+             the error's) as the scores are; ok: the ok runs analysed (a_better: A's worst cases \
+             are lower; not_comparable: a solver without an analysed ok run, or with an ok run \
+             not analysed)."
+        ),
+        format!("tab:built-verdicts-{slug}"),
+        "median worst",
+        &built.pairs,
+    ));
+    blocks.push(tests_table(
+        format!(
+            "Configuration {label}: the tests behind the worst-case verdicts, as for the scores \
+             (Hodges–Lehmann estimate of A - B in degrees of worst case)."
+        ),
+        format!("tab:built-tests-{slug}"),
+        &built.pairs,
+    ));
     blocks
 }
 

@@ -13,6 +13,7 @@ mod convergence;
 mod linkage;
 pub mod style;
 pub mod sweep;
+mod tolerance;
 
 use super::{Results, run_order, score};
 use crate::experiment::records::RunRecord;
@@ -172,6 +173,10 @@ fn median_score(sorted: &[&RunRecord]) -> f64 {
 /// [`scenario_file`]), in the order [`all`] draws them.
 pub const SCENARIO_FIGURES: [&str; 4] = ["convergence", "ecdf", "ert", "fixed-budget"];
 
+/// The prefix of a scenario's worst-case-against-nominal figure (`tolerance-m1m1m1.svg`), drawn
+/// only when the report has tolerance columns.
+pub const TOLERANCE_FIGURE: &str = "tolerance";
+
 /// The runtime ECDF over every configuration.
 pub const ECDF_ALL: &str = "ecdf-all.svg";
 
@@ -184,7 +189,8 @@ pub fn scenario_file(prefix: &str, key: &super::analysis::Key) -> String {
 }
 
 /// Every figure of the report as `(file name, SVG text)`, in a fixed order: per configuration
-/// convergence, runtime ECDF, ERT against target and fixed-budget error; the ECDF over all
+/// convergence, runtime ECDF, ERT against target and fixed-budget error (and, with tolerance
+/// columns, the worst case against the nominal error); the ECDF over all
 /// configurations; then `error.svg`, `delta.svg` and `linkage.svg` for the chosen run.
 pub fn all(results: &Results, choice: &Choice) -> Result<Vec<(String, String)>, String> {
     let chosen = choice.resolve(results)?;
@@ -192,6 +198,7 @@ pub fn all(results: &Results, choice: &Choice) -> Result<Vec<(String, String)>, 
     let solvers = results.solvers();
     let index = |name: &str| solvers.iter().position(|s| s == name).unwrap_or(0);
     let configurations = results.grouped();
+    let built_box = super::analysis::BuiltBox::of(results);
     for c in &configurations {
         let key = c.key();
         // Titles name each swept field by its last part (`track`, not `vehicle.track`) to fit.
@@ -212,6 +219,12 @@ pub fn all(results: &Results, choice: &Choice) -> Result<Vec<(String, String)>, 
             fixed_budget_file,
             coco::fixed_budget(&label, &c.groups, &index)?,
         ));
+        if let Some(bx) = &built_box {
+            out.push((
+                scenario_file(TOLERANCE_FIGURE, &key),
+                tolerance::figure(&label, &c.groups, &index, bx)?,
+            ));
+        }
     }
     if !configurations.is_empty() {
         out.push((ECDF_ALL.into(), coco::ecdf_all(&configurations, &solvers)?));

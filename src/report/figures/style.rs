@@ -175,6 +175,8 @@ pub enum Marker {
     Box,
     /// Filled diamond.
     Diamond,
+    /// No marker: a line alone (a reference line without data points).
+    Nothing,
 }
 
 /// How one line is drawn: colour, dash pattern (dash and gap in printed px; `None` is solid) and
@@ -260,22 +262,7 @@ where
     X: Ranged<ValueType = f64>,
     Y: Ranged<ValueType = f64>,
 {
-    let style = look.colour.stroke_width(upx(LINE));
-    match look.dash {
-        None => chart
-            .draw_series(LineSeries::new(points.iter().copied(), style))
-            .map(|_| ())
-            .map_err(fail)?,
-        Some((dash, gap)) => chart
-            .draw_series(DashedLineSeries::new(
-                points.iter().copied(),
-                upx(dash),
-                upx(gap),
-                style,
-            ))
-            .map(|_| ())
-            .map_err(fail)?,
-    }
+    line(chart, points, look)?;
     let n = points.len();
     if n == 0 {
         return Ok(());
@@ -288,6 +275,34 @@ where
         })
         .collect();
     markers(chart, &at, look)
+}
+
+/// Draws a line through `points` in `look`'s colour and dash, without markers (a reference line).
+pub fn line<X, Y>(
+    chart: &mut Chart<'_, '_, X, Y>,
+    points: &[(f64, f64)],
+    look: &Look,
+) -> Result<(), String>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let style = look.colour.stroke_width(upx(LINE));
+    match look.dash {
+        None => chart
+            .draw_series(LineSeries::new(points.iter().copied(), style))
+            .map(|_| ())
+            .map_err(fail),
+        Some((dash, gap)) => chart
+            .draw_series(DashedLineSeries::new(
+                points.iter().copied(),
+                upx(dash),
+                upx(gap),
+                style,
+            ))
+            .map(|_| ())
+            .map_err(fail),
+    }
 }
 
 /// Draws `look`'s marker at each point.
@@ -332,6 +347,7 @@ pub fn marker_at(area: &Area<'_>, p: (i32, i32), look: &Look) -> Result<(), Stri
         (x + r * 4 / 5, y + r * 4 / 5),
     ];
     match look.marker {
+        Marker::Nothing => Ok(()),
         Marker::Circle => area.draw(&Circle::new(p, r, fill)),
         Marker::Ring => area
             .draw(&Circle::new(p, r, white))
