@@ -844,3 +844,159 @@ fn degenerate_folders_still_report() {
             .contains("No runs")
     );
 }
+
+/// A folder whose most accurate solver is not its most robust, with a `[tolerance]` box, eight
+/// replicates (paired by seed):
+/// - (-1, -1, -1): alpha errors `0.2 + 0.1 k`, ok but for replicate 7 (flipped), worst cases
+///   `2.0 + 0.1 k`; beta errors `0.5 + 0.1 k`, all ok, worst cases `1.0 + 0.1 ((3 k) mod 8)` (not
+///   in the order of its errors). alpha is the most accurate (median score 0.55), beta the most
+///   robust (median worst case 1.35 against 2.3), and every paired worst case of beta is lower
+///   (failures score 1000): exact Wilcoxon p = 2/256.
+/// - (1, -1, -1): alpha errors and worst cases both below beta's: the most accurate is the most
+///   robust.
+///
+/// Every ok run's `tol_nominal_err_deg` is 1.5 times its error and `tol_p95_err_deg` 0.75 times its
+/// worst case.
+fn built_folder(dir: &Path, tolerance: bool) {
+    let mut runs = Vec::new();
+    let with = |mut r: RunRecord, worst: f64| {
+        r.tol_nominal_err_deg = Some(1.5 * r.max_err_deg);
+        r.tol_worst_err_deg = Some(worst);
+        r.tol_p95_err_deg = Some(0.75 * worst);
+        r
+    };
+    for k in 0..8u64 {
+        let x = k as f64;
+        let status = if k == 7 { Status::Flipped } else { Status::Ok };
+        runs.push(with(
+            run("alpha", [-1, -1, -1], k, 0.2 + 0.1 * x, status),
+            2.0 + 0.1 * x,
+        ));
+        runs.push(with(
+            run("beta", [-1, -1, -1], k, 0.5 + 0.1 * x, Status::Ok),
+            1.0 + 0.1 * ((3 * k) % 8) as f64,
+        ));
+        runs.push(with(
+            run("alpha", [1, -1, -1], k, 0.2 + 0.1 * x, Status::Ok),
+            0.5 + 0.1 * x,
+        ));
+        runs.push(with(
+            run("beta", [1, -1, -1], k, 0.5 + 0.1 * x, Status::Ok),
+            1.0 + 0.1 * x,
+        ));
+    }
+    let mut manifest = MANIFEST.replace("replicates = 4", "replicates = 8");
+    if tolerance {
+        manifest.push_str("\n[tolerance]\nlength = 0.05\nangle = 0.1\n");
+    }
+    write_folder(dir, &manifest, runs);
+}
+
+#[test]
+fn the_report_says_how_the_designs_hold_when_built() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("built");
+    built_folder(&dir, true);
+    let files = report(&dir).unwrap();
+    let md = fs::read_to_string(dir.join("summary.md")).unwrap();
+    // The headline names the most robust beside the most accurate, with the paired test of their
+    // worst cases; where they are one solver, nothing more.
+    let first = row(&md, "(-1, -1, -1)", "alpha");
+    assert!(first[1].starts_with("alpha 0.5000 ["), "{first:?}");
+    assert!(
+        first[1].ends_with(
+            "(7/8 ok); most robust when built: beta (median worst case 1.350° at ±0.05 cm / \
+             ±0.1°, 8/8 ok; worst case significantly below alpha's, Holm p = 0.00781)"
+        ),
+        "{first:?}"
+    );
+    let second = row(&md, "(1, -1, -1)", "alpha");
+    assert!(second[1].ends_with("(8/8 ok)"), "{second:?}");
+    // The table: best design the first ok run by score, median design the lower median of the
+    // ok runs by score (alpha's 4th of 7, beta's 4th of 8, not the 5th).
+    let a = section(&md, "### Configuration t = (-1, -1, -1)");
+    assert!(
+        a.contains("how the designs hold when built, over the tolerance box ±0.05 cm / ±0.1°"),
+        "{a}"
+    );
+    assert!(a.contains("the lower median of its ok runs"), "{a}");
+    assert_eq!(
+        row(a, "alpha", "7/8 | 2.300 | best"),
+        [
+            "alpha", "7/8", "2.300", "best", "0", "0.2000", "0.3000", "2.000", "1.500"
+        ]
+    );
+    assert_eq!(
+        row(a, "alpha", "7/8 | 2.300 | median"),
+        [
+            "alpha", "7/8", "2.300", "median", "3", "0.5000", "0.7500", "2.300", "1.725"
+        ]
+    );
+    assert_eq!(
+        row(a, "beta", "8/8 | 1.350 | best"),
+        [
+            "beta", "8/8", "1.350", "best", "0", "0.5000", "0.7500", "1.000", "0.7500"
+        ]
+    );
+    assert_eq!(
+        row(a, "beta", "8/8 | 1.350 | median"),
+        [
+            "beta", "8/8", "1.350", "median", "3", "0.8000", "1.200", "1.100", "0.8250"
+        ]
+    );
+    // The worst-case verdict and its test, Holm over this configuration's one pair.
+    let worst = section(a, "pairwise verdicts on the worst case when built");
+    assert_eq!(
+        row(worst, "alpha", "beta | 7/8")[4..],
+        ["2.300", "1.350", "b_better"]
+    );
+    assert_eq!(
+        row(worst, "alpha", "beta | Wilcoxon | 8")[5..7],
+        ["0.00781", "0.00781"]
+    );
+    let line = csv_line(&dir, "tolerance-comparisons.csv", "-1,-1,-1,alpha,beta,");
+    assert!(
+        line.starts_with("-1,-1,-1,alpha,beta,8,0.0078125,"),
+        "{line}"
+    );
+    assert!(line.contains(",b_better,wilcoxon,0.0078125,"), "{line}");
+    let line = csv_line(&dir, "tolerance.csv", "-1,-1,-1,beta,");
+    assert_eq!(
+        line,
+        "-1,-1,-1,beta,8,8,1.35,0,0.5,0.75,1.0,0.75,3,0.8,1.2000000000000002,1.1,0.8250000000000001"
+    );
+    // The figure: one marker per ok run (alpha's circles, beta's triangles) and one in the
+    // legend for each.
+    let figure = dir.join("figures/tolerance-m1m1m1.svg");
+    assert!(files.contains(&figure));
+    assert!(md.contains("](figures/tolerance-m1m1m1.svg)"), "{md}");
+    let svg = fs::read_to_string(&figure).unwrap();
+    assert_eq!(svg.matches("<circle").count(), 7 + 1);
+    assert_eq!(svg.matches("<polygon").count(), 8 + 1);
+    assert!(svg.contains("worst case when built (deg)"));
+    assert!(svg.contains("y = x"));
+
+    // Without a [tolerance] table in the manifest the box is named by where it is.
+    let unstated = tmp.path().join("unstated");
+    built_folder(&unstated, false);
+    report(&unstated).unwrap();
+    let md = fs::read_to_string(unstated.join("summary.md")).unwrap();
+    assert!(
+        md.contains("(median worst case 1.350° at the box in manifest.toml, 8/8 ok;"),
+        "{md}"
+    );
+
+    // A folder without tolerance columns says nothing of them.
+    let plain = tmp.path().join("plain");
+    handmade(&plain);
+    let files = report(&plain).unwrap();
+    let md = fs::read_to_string(plain.join("summary.md")).unwrap();
+    for text in ["robust", "when built", "worst case", "tolerance"] {
+        assert!(!md.contains(text), "{text} in {md}");
+    }
+    assert!(files.iter().all(|f| {
+        let name = f.file_name().unwrap().to_string_lossy();
+        !name.starts_with("tolerance")
+    }));
+    assert!(!plain.join("tolerance.csv").exists());
+}
