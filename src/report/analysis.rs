@@ -202,13 +202,14 @@ pub struct Pairwise {
     pub a: String,
     /// Second solver.
     pub b: String,
-    /// Ok runs and all runs of `a`.
+    /// Ok runs with a value (every ok run, for the error) and all runs of `a`.
     pub ok_a: (usize, usize),
-    /// Ok runs and all runs of `b`.
+    /// Ok runs with a value and all runs of `b`.
     pub ok_b: (usize, usize),
-    /// Median max error of the ok runs of `a` (`NaN` without one).
+    /// Median value (max error, or what [`pairwise_on`] compares) of the ok runs of `a` (`NaN`
+    /// without one).
     pub median_a: f64,
-    /// Median max error of the ok runs of `b`.
+    /// Median value of the ok runs of `b`.
     pub median_b: f64,
     /// True when the runs pair up by replicate and seed.
     pub paired: bool,
