@@ -735,7 +735,7 @@ fn built_blocks(
     blocks.extend(figure(
         figures,
         &figures::scenario_file(figures::TOLERANCE_FIGURE, &s.key),
-        &format!("Worst case when built against nominal max error, t = {label}"),
+        &format!("Worst case when built against the error built exactly and aligned, t = {label}"),
     ));
     blocks.push(verdicts_table(
         format!(

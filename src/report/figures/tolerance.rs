@@ -1,7 +1,9 @@
 //! How the designs hold when built (`tolerance-<slug>.svg`, only with tolerance columns): every
-//! `ok` run as its nominal max structural error (`max_err_deg`, x) against its worst case over the
-//! tolerance box (`tol_worst_err_deg`, y), one marker per run in its solver's look, and the line
-//! `y = x`: how far above it a design lands is what building it costs. Both axes are logarithmic
+//! `ok` run as the max structural error of its design built exactly and aligned
+//! (`tol_nominal_err_deg`, x: the toe adjustment is part of building, and a robust design's own
+//! unaligned error says nothing of it) against its worst case over the tolerance box
+//! (`tol_worst_err_deg`, y), one marker per run in its solver's look, and the line `y = x`: how far
+//! above it a design lands is what the tolerances cost. Both axes are logarithmic
 //! over one range, since errors span decades and the line stays the diagonal.
 
 use super::style::{self, Corner};
@@ -30,7 +32,7 @@ pub fn figure(
                 .runs
                 .iter()
                 .filter(|r| r.status == Status::Ok)
-                .filter_map(|r| r.tol_worst_err_deg.map(|w| (r.max_err_deg, w)))
+                .filter_map(|r| r.tol_nominal_err_deg.zip(r.tol_worst_err_deg))
                 .collect();
             (g.solver.clone(), index(&g.solver), points)
         })
@@ -44,7 +46,7 @@ pub fn figure(
     let (lo, hi) = log_range(lo / 1.3, hi * 1.3, FLOOR_DEG);
     let title = format!("Worst case when built, t = {label}");
     let subtitle = format!(
-        "each ok run's design: worst case over {} against its nominal error",
+        "each ok run's design: worst case over {} against its error built exactly and aligned",
         bx.label()
     );
     // The line carries no data, so no markers, in the legend either.
@@ -64,7 +66,7 @@ pub fn figure(
         &labels,
         (style::log_axis(lo, hi), style::log_axis(lo, hi)),
         (
-            "nominal max structural error (deg)",
+            "max structural error built exactly, aligned (deg)",
             "worst case when built (deg)",
         ),
         |chart, key| {
