@@ -6,7 +6,8 @@
 # A run or report that fails leaves its folder as results/<name>.partial/ (resumable with
 # `steerbench run M --out results/<name>.partial --resume`); results/<name>/ is replaced only
 # after both succeeded. Wall time, CPU time and peak memory of each run go to results/speed.csv (one row per
-# experiment, replaced on rerun); parallel efficiency is the runs' summed wall time over
+# experiment, replaced on rerun); parallel efficiency is the runs' summed wall time (the solver's
+# wall_ms plus the tolerance analysis's tol_ms) over
 # threads x elapsed time.
 #
 #   scripts/rerun-experiments.sh                      # every experiments/*.toml but smoke
@@ -59,7 +60,10 @@ for manifest in "${manifests[@]}"; do
   efficiency=$(python3 - "$out/runs.csv" "$threads" "$elapsed" <<'EOF'
 import csv, sys
 path, threads, elapsed = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
-total = sum(float(row["wall_ms"]) for row in csv.DictReader(open(path))) / 1000.0
+# A run's own time: the solver's wall_ms and, with [tolerance], the analysis's tol_ms.
+total = sum(
+    float(row["wall_ms"]) + float(row.get("tol_ms") or 0.0) for row in csv.DictReader(open(path))
+) / 1000.0
 print(f"{total / (threads * elapsed):.3f}")
 EOF
 )
