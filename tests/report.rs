@@ -762,6 +762,23 @@ fn compare_within_and_across_folders() {
     assert!(error.contains("field `budget` is 2000 but 1000"), "{error}");
     let error = report_many(&[base.clone(), budget.clone()], &combined, None).unwrap_err();
     assert!(error.contains("field `budget`"), "{error}");
+    // Two tolerance boxes are two problems; a folder without one combines with either.
+    let boxed = |name: &str, length: f64| {
+        let dir = tmp.path().join(name);
+        let table = format!("\n[tolerance]\nlength = {length}\nangle = 0.1\n");
+        let runs = vec![run("delta", [-1, -1, -1], 0, 0.3, Status::Ok)];
+        write_folder(&dir, &format!("{manifest}{table}"), runs);
+        dir
+    };
+    let (narrow, wide) = (boxed("narrow", 0.05), boxed("wide", 0.1));
+    let error = compare(
+        &[narrow.clone(), wide],
+        Some(("alpha".into(), "delta".into())),
+        None,
+    )
+    .unwrap_err();
+    assert!(error.contains("field `tolerance`"), "{error}");
+    assert!(report_many(&[base.clone(), narrow], &combined, None).is_ok());
     let output = std::process::Command::new(env!("CARGO_BIN_EXE_steerbench"))
         .args(["compare"])
         .arg(&base)

@@ -329,6 +329,13 @@ pub fn problem_difference(a: &Manifest, b: &Manifest) -> Option<(String, String,
     if let Some((field, x, y)) = fields.into_iter().find(|(_, x, y)| x != y) {
         return Some((field.to_string(), x, y));
     }
+    // Two tolerance boxes: worst cases over different boxes are different numbers (a folder
+    // without the table has no tolerance columns to mix, so it combines with either).
+    if let (Some(ta), Some(tb)) = (&a.tolerance, &b.tolerance)
+        && ta != tb
+    {
+        return Some(("tolerance".into(), format!("{ta:?}"), format!("{tb:?}")));
+    }
     // Any other objective or vehicle setting (the whole structs, for fields added later).
     if a.objective != b.objective {
         return Some(("objective".into(), format!("{oa:?}"), format!("{ob:?}")));
