@@ -131,32 +131,26 @@ fn preamble(summary: &Summary) -> Vec<String> {
             folders.join("; ")
         ));
     }
-    if !summary.minimax_solvers.is_empty() {
-        let names: Vec<String> = summary
-            .minimax_solvers
-            .iter()
-            .map(|s| format!("`{s}`"))
-            .collect();
-        lines.push(format!(
+    let marked = [
+        (
+            &summary.minimax_solvers,
             "Marked [minimax]: {} minimize the dense-sweep max structural error among designs that \
              meet every constraint on the sweep (objective_kind = minimax, docs/objective.md#minimax-over-the-dense-sweep), not F; their F \
              is reported but is not what they optimize.",
-            names.join(", ")
-        ));
-    }
-    if !summary.robust_solvers.is_empty() {
-        let names: Vec<String> = summary
-            .robust_solvers
-            .iter()
-            .map(|s| format!("`{s}`"))
-            .collect();
-        lines.push(format!(
+        ),
+        (
+            &summary.robust_solvers,
             "Marked [robust]: {} minimize the first-order worst case of the built, aligned linkage \
              over the tolerance box (objective_kind = robust_minimax, docs/tolerance.md#the-robust-refinement), \
              not F; the right tie rod is re-set at alignment, so their max error as designed (not \
              aligned) can be large: read them by the table of how the designs hold when built.",
-            names.join(", ")
-        ));
+        ),
+    ];
+    for (solvers, text) in marked {
+        if !solvers.is_empty() {
+            let names: Vec<String> = solvers.iter().map(|s| format!("`{s}`")).collect();
+            lines.push(text.replacen("{}", &names.join(", "), 1));
+        }
     }
     lines.push(format!(
         "Error targets (max structural error): {}, and each configuration's best (the least error \
