@@ -665,26 +665,7 @@ fn evaluate(
         let clock = std::time::Instant::now();
         let report = tolerance::analyse(&objective, &x, &tolerance, seed);
         let ms = clock.elapsed().as_secs_f64() * 1e3;
-        let mut columns: Vec<(String, String)> = vec![
-            (
-                "tol_nominal_err_deg".into(),
-                report.nominal_err_deg.to_string(),
-            ),
-            ("tol_worst_err_deg".into(), report.worst_err_deg.to_string()),
-            ("tol_search_beaten".into(), report.search_beaten.to_string()),
-            ("tol_bound_err_deg".into(), report.bound_err_deg.to_string()),
-            ("tol_p50_err_deg".into(), report.p50_err_deg.to_string()),
-            ("tol_p95_err_deg".into(), report.p95_err_deg.to_string()),
-            ("tol_ok_fraction".into(), report.ok_fraction.to_string()),
-        ];
-        for (name, value) in report.dimensions.iter().zip(&report.sensitivities) {
-            columns.push((format!("sensitivity_{name}"), value.to_string()));
-        }
-        for (name, value) in report.dimensions.iter().zip(&report.worst_point) {
-            columns.push((format!("tol_worst_{name}"), value.to_string()));
-        }
-        columns.push(("tol_evaluations".into(), report.evaluations.to_string()));
-        columns.push(("tol_ms".into(), format!("{ms:.1}")));
+        let columns = report.columns(ms);
         let mut lines = text.lines().map(str::to_string).collect::<Vec<_>>();
         for (name, value) in columns {
             lines[0].push_str(&format!(",{name}"));

@@ -30,6 +30,7 @@ use steerbench::experiment::provenance::PythonProvenance;
 use steerbench::experiment::records::RunRecord;
 use steerbench::experiment::runner::{self, Begun, RunError, RunOptions, Start, Summary};
 use steerbench::model::Status;
+use steerbench::model::tolerance::Tolerance;
 use steerbench::solve::StopReason;
 
 create_exception!(
@@ -224,6 +225,61 @@ impl Problem {
         let z = one_design(&x)?;
         let metrics = self.inner.metrics(&z).map_err(evaluation_error)?;
         Ok(pythonize::pythonize(py, &metrics)?)
+    }
+
+    /// The tolerance analysis of a 1-D design (docs/tolerance.md), as a dict of the columns a
+    /// run records, in order (`tol_worst_err_deg`, ..., `sensitivity_<dimension>`,
+    /// `tol_worst_<dimension>`, `tol_ms`; `tol_search_beaten` a bool, the rest floats): over the
+    /// box of `length` cm and `angle` degrees when both are given, else the manifest's
+    /// `[tolerance]` (ValueError when neither), its Monte Carlo seeded by `seed`. Not counted;
+    /// takes seconds (thousands of built linkages).
+    #[pyo3(signature = (x, length = None, angle = None, seed = 2018))]
+    fn tolerance<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        length: Option<f64>,
+        angle: Option<f64>,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let z = one_design(&x)?;
+        let given = match (length, angle) {
+            (Some(l), Some(a)) if l >= 0.0 && a >= 0.0 && l.is_finite() && a.is_finite() => {
+                let table = self.inner.problem().tolerance().copied();
+                Some(match table {
+                    // The manifest's samples and adjustment, as `evaluate --manifest` takes them.
+                    Some(t) => Tolerance {
+                        length: l,
+                        angle: a,
+                        ..t
+                    },
+                    None => Tolerance::new(l, a),
+                })
+            }
+            (None, None) => None,
+            _ => {
+                return Err(PyValueError::new_err(
+                    "length and angle: give both, finite and non-negative, or neither",
+                ));
+            }
+        };
+        let columns = py
+            .detach(|| self.inner.tolerance(&z, given, seed))
+            .map_err(evaluation_error)?
+            .ok_or_else(|| {
+                PyValueError::new_err(
+                    "the manifest has no [tolerance] table: give length and angle",
+                )
+            })?;
+        let dict = PyDict::new(py);
+        for (name, text) in columns {
+            match text.as_str() {
+                "true" => dict.set_item(name, true)?,
+                "false" => dict.set_item(name, false)?,
+                number => dict.set_item(name, number.parse::<f64>().unwrap_or(f64::NAN))?,
+            }
+        }
+        Ok(dict)
     }
 
     fn __repr__(&self) -> String {

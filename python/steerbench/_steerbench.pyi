@@ -78,6 +78,18 @@ class Problem:
         columns) at a design; costs `dimension` evaluations."""
     def metrics(self, x: _Design) -> Dict[str, Union[float, bool, str]]:
         """The columns of `steerbench evaluate` at a design, in their order; not counted."""
+    def tolerance(
+        self,
+        x: _Design,
+        length: Optional[float] = None,
+        angle: Optional[float] = None,
+        seed: int = 2018,
+    ) -> Dict[str, Union[float, bool]]:
+        """The tolerance analysis of a design (docs/tolerance.md): the columns a run records.
+
+        Over `length` cm / `angle` deg when both are given, else the manifest's [tolerance]
+        (ValueError when neither); Monte Carlo seeded by `seed`; not counted; takes seconds.
+        """
 
 def load_manifest(path: _Path) -> List[Problem]:
     """Every problem of a manifest: one per sweep point and configuration, in plan order.

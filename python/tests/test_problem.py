@@ -240,3 +240,39 @@ def test_problems_are_in_plan_order_with_every_configuration(tmp_path):
         assert p.names == ["a", "b", "r", "h", "beta"]
     assert sorted(by_configuration) == [(-1, -1), (-1, 1), (1, -1), (1, 1)]
     assert "rack_pinion" in repr(problems[0])
+
+
+def test_tolerance_is_the_analysis_a_run_records_and_evaluate_prints(tmp_path, binary):
+    # A committed run of results/tolerance: its columns, from its design and its seed.
+    folder = REPO / "results" / "tolerance"
+    row = next(r for r in read_csv(folder / "runs.csv") if r["solver"] == "ga+sqp")
+    signs = (int(row["t1"]), int(row["t2"]), int(row["t3"]))
+    problem = next(
+        p for p in steerbench.load_manifest(folder / "manifest.toml") if p.configuration == signs
+    )
+    x = np.array([float(row[name]) for name in problem.names])
+    columns = problem.tolerance(x, seed=int(row["seed"]))
+    assert problem.evaluations == 0, "not counted"
+    for name in ("tol_worst_err_deg", "tol_p95_err_deg", "sensitivity_a_L", "tol_worst_B_y"):
+        assert columns[name] == float(row[name]), name
+    assert columns["tol_search_beaten"] is (row["tol_search_beaten"] == "true")
+    # A given box on a manifest without a table, against the binary.
+    small = write_manifest(tmp_path, "name = \"t\"\n[objective]\nsweep_points = 41\n[[solver]]\nkind = \"de\"\n")
+    (plain, *_) = steerbench.load_manifest(small)
+    design = np.array([8.0, 46.2289, 11.99238, 12.65971, 13.0, 296.04301])
+    with pytest.raises(ValueError, match=r"\[tolerance\]"):
+        plain.tolerance(design)
+    with pytest.raises(ValueError, match="both"):
+        plain.tolerance(design, length=0.05)
+    ours = plain.tolerance(design, length=0.05, angle=0.1, seed=3)
+    text = steerbench_cli(
+        binary, "evaluate", "--manifest", str(small), "--design",
+        ",".join(str(v) for v in design), "--tolerance", "0.05,0.1", "--seed", "3",
+    )  # fmt: skip
+    (printed,) = parse_csv_text(text)
+    names = [n for n in printed if n.startswith(("tol_", "sensitivity_")) and n != "tol_ms"]
+    assert len(names) == 2 * 11 + 7 + 1
+    for name in names:
+        expected = printed[name]
+        got = ours[name]
+        assert (str(got).lower() == expected) if isinstance(got, bool) else got == float(expected)

@@ -24,6 +24,7 @@ use super::manifest::{Manifest, SolverEntry};
 use super::plan::Run;
 use super::runner::{self, RunSolver};
 use crate::experiment::records::{AnytimeRecord, RunRecord, TraceRecord};
+use crate::model::tolerance::{self, Tolerance};
 use crate::model::{Configuration, Metrics, VARIABLE_NAMES, metrics};
 use crate::solve::{Evaluator, Outcome, Problem, StopReason, Tally};
 
@@ -218,6 +219,29 @@ impl ExternalProblem {
             &self.problem.design(z),
             objective.settings().sweep_points,
         ))
+    }
+
+    /// The tolerance analysis of a point over `tolerance`, or the problem's own box (its
+    /// manifest's `[tolerance]`), seeded by `seed`, as the columns a run records with the analysis's
+    /// wall time (not counted: docs/tolerance.md). `None` when there is no box.
+    pub fn tolerance(
+        &self,
+        z: &[f64],
+        tolerance: Option<Tolerance>,
+        seed: u64,
+    ) -> Result<Option<Vec<(String, String)>>, EvaluationError> {
+        self.check(z)?;
+        let Some(tolerance) = tolerance.or(self.problem.tolerance().copied()) else {
+            return Ok(None);
+        };
+        let clock = std::time::Instant::now();
+        let report = tolerance::analyse(
+            self.problem.objective(),
+            &self.problem.design(z),
+            &tolerance,
+            seed,
+        );
+        Ok(Some(report.columns(clock.elapsed().as_secs_f64() * 1e3)))
     }
 
     /// Why a run on this problem ended, its solver having returned (`failed` false) or raised:

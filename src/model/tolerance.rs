@@ -342,6 +342,35 @@ pub struct ToleranceReport {
     pub evaluations: usize,
 }
 
+impl ToleranceReport {
+    /// The columns `evaluate --tolerance` prints and a run records (docs/tolerance.md), in
+    /// order, as text (`ms` the analysis's wall time): the numbers, `tol_search_beaten`
+    /// `true`/`false`, then `sensitivity_<dimension>` and `tol_worst_<dimension>` for the
+    /// mechanism's own dimensions.
+    pub fn columns(&self, ms: f64) -> Vec<(String, String)> {
+        let mut columns: Vec<(String, String)> = [
+            ("tol_nominal_err_deg", self.nominal_err_deg.to_string()),
+            ("tol_worst_err_deg", self.worst_err_deg.to_string()),
+            ("tol_search_beaten", self.search_beaten.to_string()),
+            ("tol_bound_err_deg", self.bound_err_deg.to_string()),
+            ("tol_p50_err_deg", self.p50_err_deg.to_string()),
+            ("tol_p95_err_deg", self.p95_err_deg.to_string()),
+            ("tol_ok_fraction", self.ok_fraction.to_string()),
+        ]
+        .map(|(name, value)| (name.to_string(), value))
+        .to_vec();
+        for (name, value) in self.dimensions.iter().zip(&self.sensitivities) {
+            columns.push((format!("sensitivity_{name}"), value.to_string()));
+        }
+        for (name, value) in self.dimensions.iter().zip(&self.worst_point) {
+            columns.push((format!("tol_worst_{name}"), value.to_string()));
+        }
+        columns.push(("tol_evaluations".into(), self.evaluations.to_string()));
+        columns.push(("tol_ms".into(), format!("{ms:.1}")));
+        columns
+    }
+}
+
 /// The tolerance analysis of design `x` (module docs), its Monte Carlo seeded by `seed`.
 pub fn analyse(
     objective: &Objective,
