@@ -638,19 +638,8 @@ fn evaluate(
     }
     // The manifest's [tolerance] gives the samples and the adjustment (its runs' analysis, so a
     // run's seed repeats its columns exactly); --tolerance the half-widths.
-    let tolerance = tolerance.map(
-        |(t, seed)| match manifest.as_ref().and_then(|m| m.tolerance) {
-            Some(table) => (
-                tolerance::Tolerance {
-                    length: t.length,
-                    angle: t.angle,
-                    ..table
-                },
-                seed,
-            ),
-            None => (t, seed),
-        },
-    );
+    let table = manifest.as_ref().and_then(|m| m.tolerance);
+    let tolerance = tolerance.map(|(t, seed)| (t.with_settings_of(table), seed));
     let objective = Objective::new(vehicle, &settings, configuration);
     let metrics = metrics::evaluate(&objective, &x, settings.sweep_points);
     let mut writer = csv::Writer::from_writer(Vec::new());

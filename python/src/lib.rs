@@ -244,18 +244,10 @@ impl Problem {
     ) -> PyResult<Bound<'py, PyDict>> {
         let z = one_design(&x)?;
         let given = match (length, angle) {
-            (Some(l), Some(a)) if l >= 0.0 && a >= 0.0 && l.is_finite() && a.is_finite() => {
-                let table = self.inner.problem().tolerance().copied();
-                Some(match table {
-                    // The manifest's samples and adjustment, as `evaluate --manifest` takes them.
-                    Some(t) => Tolerance {
-                        length: l,
-                        angle: a,
-                        ..t
-                    },
-                    None => Tolerance::new(l, a),
-                })
-            }
+            // The manifest's samples and adjustment, as `evaluate --manifest` takes them.
+            (Some(l), Some(a)) if l >= 0.0 && a >= 0.0 && l.is_finite() && a.is_finite() => Some(
+                Tolerance::new(l, a).with_settings_of(self.inner.problem().tolerance().copied()),
+            ),
             (None, None) => None,
             _ => {
                 return Err(PyValueError::new_err(

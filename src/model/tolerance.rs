@@ -100,6 +100,19 @@ impl Tolerance {
         }
     }
 
+    /// This box's half-widths with the adjustment and samples of `table` (a manifest's
+    /// `[tolerance]`, so that the analysis repeats that manifest's runs), or as it is without one.
+    pub fn with_settings_of(self, table: Option<Tolerance>) -> Tolerance {
+        match table {
+            Some(table) => Tolerance {
+                length: self.length,
+                angle: self.angle,
+                ..table
+            },
+            None => self,
+        }
+    }
+
     /// The half-width of the box in each built dimension of `mechanism`.
     pub fn widths(&self, mechanism: Mechanism) -> Vec<f64> {
         mechanism

@@ -149,7 +149,11 @@ impl Assessed {
 /// neighbour).
 fn active_extrema(point: &Assessed, band: f64) -> Vec<usize> {
     let (v, turn) = point.samples();
-    let floor = (1.0 - band) * point.criterion();
+    extrema_of(&v, &turn, (1.0 - band) * point.criterion())
+}
+
+/// [`active_extrema`] of the sample values `v` and their turns, above `floor`.
+fn extrema_of(v: &[f64], turn: &[Turn], floor: f64) -> Vec<usize> {
     let same_turn = |a: usize, b: usize| turn[a] == turn[b];
     (0..v.len())
         .filter(|&j| {
@@ -165,7 +169,7 @@ fn active_extrema(point: &Assessed, band: f64) -> Vec<usize> {
 fn active_set(point: &Assessed, band: f64) -> Vec<usize> {
     let (v, turn) = point.samples();
     let mut set: Vec<usize> = Vec::new();
-    for j in active_extrema(point, band) {
+    for j in extrema_of(&v, &turn, (1.0 - band) * point.criterion()) {
         for k in [j.wrapping_sub(1), j, j + 1] {
             if k < v.len() && turn[k] == turn[j] && !set.contains(&k) {
                 set.push(k);

@@ -24,7 +24,7 @@
 use nalgebra::DMatrix;
 
 use crate::model::sweep_error::Turn;
-use crate::model::tolerance::FirstOrder;
+use crate::model::tolerance::{Adjust, FirstOrder};
 use crate::solve::Evaluator;
 
 /// Forward-difference step of the design derivatives, as a fraction of each variable's range
@@ -43,6 +43,8 @@ pub(super) struct Robust {
     pub(super) max: f64,
     /// The half-widths `w_j`.
     widths: Vec<f64>,
+    /// The adjustment the model is made with.
+    adjust: Adjust,
 }
 
 impl Robust {
@@ -67,6 +69,7 @@ impl Robust {
             worst,
             max,
             widths,
+            adjust: tolerance.adjust,
         }
     }
 
@@ -92,7 +95,6 @@ impl Robust {
         ranges: &[f64],
     ) -> RobustRows {
         let problem = evaluator.problem();
-        let adjust = problem.tolerance().map(|t| t.adjust).unwrap_or_default();
         let (points, dims, n) = (self.worst.len(), self.widths.len(), z.len());
         let mut error_rows = DMatrix::from_element(points, n, f64::NAN);
         let mut gradient_rows = vec![DMatrix::from_element(points, n, f64::NAN); dims];
@@ -103,7 +105,7 @@ impl Robust {
             }
             let mut moved = z.to_vec();
             moved[i] += h;
-            let other = evaluator.first_order(&moved, adjust);
+            let other = evaluator.first_order(&moved, self.adjust);
             if other.errors.len() != points {
                 continue; // a sweep of another length: the rows stay NaN, the QP fails, the region shrinks
             }
@@ -119,6 +121,7 @@ impl Robust {
         RobustRows {
             errors: self.model.errors.clone(),
             gradients: self.model.gradients.clone(),
+            loose: (0..dims).filter(|&j| self.widths[j] > 0.0).collect(),
             widths: self.widths.clone(),
             error_rows,
             gradient_rows,
@@ -134,6 +137,8 @@ pub(super) struct RobustRows {
     gradients: Vec<Vec<f64>>,
     /// `w_j`.
     widths: Vec<f64>,
+    /// The dimensions with a positive half-width (the others add nothing to `R_k`).
+    loose: Vec<usize>,
     /// `E_k S`, one row per sweep point.
     error_rows: DMatrix<f64>,
     /// `G_kj S`, one matrix (rows over `k`) per dimension `j`.
@@ -141,22 +146,15 @@ pub(super) struct RobustRows {
 }
 
 impl RobustRows {
-    /// The dimensions with a positive half-width (the others add nothing to `R_k`).
-    fn loose(&self) -> Vec<usize> {
-        (0..self.widths.len())
-            .filter(|&j| self.widths[j] > 0.0)
-            .collect()
-    }
-
     /// How many auxiliary variables `s_kj` the active set needs.
     pub(super) fn auxiliary(&self, active: &[usize]) -> usize {
-        active.len() * self.loose().len()
+        active.len() * self.loose.len()
     }
 
     /// The epigraph rows `(coefficients, rhs)` of the active set over `v = (u, t, s, sigma)` of
     /// `nv` entries, `u` of `n`: `coefficients . v <= rhs`.
     pub(super) fn epigraph(&self, active: &[usize], n: usize, nv: usize) -> Vec<(Vec<f64>, f64)> {
-        let loose = self.loose();
+        let loose = &self.loose;
         let mut rows = Vec::with_capacity(2 * active.len() * (1 + loose.len()));
         for (a, &k) in active.iter().enumerate() {
             let s = |jj: usize| n + 1 + a * loose.len() + jj;
@@ -197,7 +195,7 @@ impl RobustRows {
             .map(|&k| {
                 at(self.error_rows.row(k).as_view(), self.errors[k]).abs()
                     + self
-                        .loose()
+                        .loose
                         .iter()
                         .map(|&j| {
                             self.widths[j]
