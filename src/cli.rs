@@ -15,6 +15,7 @@ use clap::{Parser, Subcommand};
 
 use crate::experiment::manifest::{self, ReportSettings};
 use crate::experiment::plan::Shard;
+use crate::experiment::records::RunRecord;
 use crate::experiment::runner::{self, RunError, RunOptions};
 use crate::model::design::parse_values;
 use crate::model::tolerance;
@@ -77,9 +78,14 @@ enum Command {
         /// Wheelbase, with its unit: 260cm, 2.6m, 2600mm, 102in (plain numbers are cm).
         #[arg(long)]
         wheelbase: String,
-        /// Track (kingpin to kingpin), with its unit; the design sheet uses this unit.
+        /// Track, with its unit; the design sheet uses this unit. Kingpin to kingpin (the model's
+        /// `w`), or with --kingpin-offset the wheels' track, centre to centre.
         #[arg(long)]
         track: String,
+        /// The distance from each kingpin axis to its wheel's centre plane, with its unit: then
+        /// --track is the wheel track and the kingpins stand `track - 2 offset` apart.
+        #[arg(long)]
+        kingpin_offset: Option<String>,
         /// The mechanisms to consider, comma-separated (`steerbench mechanisms`) [default: all].
         #[arg(long)]
         mechanism: Option<String>,
@@ -355,6 +361,7 @@ where
         Some(Command::Design {
             wheelbase,
             track,
+            kingpin_offset,
             mechanism,
             floor,
             alignment,
@@ -365,7 +372,7 @@ where
             threads,
             force,
         }) => design(
-            (&wheelbase, &track, max_inner),
+            (&wheelbase, (&track, kingpin_offset.as_deref()), max_inner),
             mechanism.as_deref(),
             (floor, &alignment),
             (seeds, budget),
@@ -409,7 +416,7 @@ where
 /// `steerbench design`: the request's manifest (experiment::design), its runs into `out/runs`,
 /// their report, and the design sheet (report::design_sheet) read from the CSV.
 fn design(
-    (wheelbase, track, max_inner): (&str, &str, f64),
+    (wheelbase, (track, kingpin_offset), max_inner): (&str, (&str, Option<&str>), f64),
     mechanisms: Option<&str>,
     (floor, alignment): (f64, &str),
     (seeds, budget): (u64, u64),
@@ -421,6 +428,21 @@ fn design(
     let (wheelbase, _) =
         parse_length(wheelbase).map_err(|e| Failure::input(format!("--wheelbase: {e}")))?;
     let (track, unit) = parse_length(track).map_err(|e| Failure::input(format!("--track: {e}")))?;
+    let kingpin_offset = match kingpin_offset {
+        None => 0.0,
+        Some(text) => {
+            let (offset, _) =
+                parse_length(text).map_err(|e| Failure::input(format!("--kingpin-offset: {e}")))?;
+            if 2.0 * offset >= track {
+                return Err(Failure::input(format!(
+                    "--kingpin-offset: {text} leaves no room between the kingpins of a {:.4} cm \
+                     track (the kingpins stand track - 2 offset apart)",
+                    track
+                )));
+            }
+            offset
+        }
+    };
     let mechanisms = match mechanisms {
         None => Mechanism::all(),
         Some(list) => list
@@ -442,11 +464,12 @@ fn design(
     }
     let request = DesignRequest {
         vehicle: Vehicle {
-            track,
+            track: track - 2.0 * kingpin_offset,
             wheelbase,
             max_inner_deg: max_inner,
             ..Vehicle::default()
         },
+        kingpin_offset_cm: kingpin_offset,
         mechanisms,
         floor_deg: (floor > 0.0).then_some(floor),
         alignment: Alignment::parse(alignment).expect("clap checks the spelling"),
@@ -647,10 +670,26 @@ fn summary_text(manifest: &manifest::Manifest, summary: &runner::Summary) -> Str
             summary.evaluations as f64 / seconds.max(1e-9)
         )
     };
-    text.push_str("best max structural error per solver (status ok, over all configurations):\n");
+    let turns = manifest.objective.turns;
+    text.push_str(&format!(
+        "best max structural error per solver (status ok, over all configurations, {}):\n",
+        match turns {
+            crate::model::Turns::Left => "left turns",
+            crate::model::Turns::Both => "the worse of both turns",
+        }
+    ));
+    // Records resumed from a folder written before max_err_deg covered both turns, read as today's.
+    let records: Vec<RunRecord> = summary
+        .records
+        .iter()
+        .cloned()
+        .map(|mut r| {
+            r.upgrade_turns(turns);
+            r
+        })
+        .collect();
     for spec in manifest.standalone_solvers().map(|i| &manifest.solvers[i]) {
-        let best = summary
-            .records
+        let best = records
             .iter()
             .filter(|r| r.solver == spec.name && r.status == Status::Ok)
             .min_by(|a, b| a.max_err_deg.total_cmp(&b.max_err_deg));

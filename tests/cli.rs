@@ -45,13 +45,14 @@ fn evaluate_prints_the_contract_columns_for_the_public_design() {
     let row = evaluate_row(&output);
     let columns: Vec<&str> = row.iter().map(|(k, _)| k.as_str()).collect();
     assert_eq!(
-        &columns[..9],
+        &columns[..10],
         [
             "objective",
             "penalty",
             "max_err_deg",
             "rms_err_deg",
             "worst_inner_deg",
+            "max_err_left_deg",
             "max_err_right_deg",
             "min_transmission_deg",
             "assembles",

@@ -49,6 +49,15 @@ fn a_vehicle_twice_and_half_the_papers_gets_a_sheet_that_its_manifest_reproduces
         );
         assert!(sheet.contains(&format!(" {unit} |")), "{sheet}");
         assert!(sheet.contains("alignment `toe`"), "{sheet}");
+        // Per mechanism its best design drawn at full lock both ways, and its error curves.
+        for mechanism in ["four_bar", "six_bar"] {
+            for figure in ["linkage", "error", "delta"] {
+                let file = format!("{mechanism}-{figure}.svg");
+                assert!(sheet.contains(&format!("]({file})")), "{file} in {sheet}");
+                let svg = fs::read_to_string(dir.path().join(out).join(&file)).unwrap();
+                assert!(svg.starts_with("<svg"), "{file}");
+            }
+        }
         // The manifest beside it scales the vehicle and reproduces the runs bit for bit.
         let manifest = fs::read_to_string(dir.path().join(out).join("manifest.toml")).unwrap();
         assert!(manifest.contains("alignment = \"toe\""), "{manifest}");
@@ -95,6 +104,17 @@ fn bad_design_requests_are_refused_with_nothing_written() {
         (
             vec!["--track", "1.5m", "--wheelbase", "2.6m", "--floor", "95"],
             "--floor",
+        ),
+        (
+            vec![
+                "--track",
+                "1.5m",
+                "--wheelbase",
+                "2.6m",
+                "--kingpin-offset",
+                "75cm",
+            ],
+            "--kingpin-offset",
         ),
     ] {
         let mut all = vec!["design", "--out", "d"];

@@ -239,6 +239,71 @@ fn a_swept_run_through_shards_resume_and_merge_equals_unswept_reruns_of_each_val
         assert!((printed - least).abs() <= 5e-4 * least, "{line} vs {least}");
     }
 
+    // summary.md and sweep.md say one thing: at every sweep point and configuration the
+    // headline's best solver has the median error sweep.md gives it, and the configuration's best
+    // (the "≤ best" target) is sweep.md's least best error (both over both turns).
+    let headline_text = fs::read_to_string(d.join("merged/summary.md")).unwrap();
+    let headline = headline_text
+        .split("## Headline")
+        .nth(1)
+        .unwrap()
+        .split("\n## ")
+        .next()
+        .unwrap();
+    let mut checked = 0;
+    for line in headline.lines().filter(|l| l.starts_with("| (")) {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        let (configuration, floor) = cells[1]
+            .split_once(", objective.min_transmission_deg = ")
+            .unwrap();
+        let here: Vec<_> = table
+            .iter()
+            .filter(|r| value(r, column) == floor)
+            .filter(|r| {
+                let sign = |c: &str| value(r, c).to_string();
+                format!("({}, {}, {})", sign("t1"), sign("t2"), sign("t3")) == configuration
+            })
+            .collect();
+        assert!(!here.is_empty(), "{line}");
+        let best_cell = cells[2];
+        if best_cell.starts_with('—') {
+            assert!(here.iter().all(|r| value(r, "ok") == "0"), "{line}");
+            continue;
+        }
+        let named = best_cell.split("best: ").last().unwrap();
+        let mut words = named.split_whitespace();
+        let solver = words.next().unwrap();
+        let median: f64 = words
+            .find_map(|w| w.parse::<f64>().ok())
+            .unwrap_or_else(|| panic!("no median in {best_cell}"));
+        let row = here
+            .iter()
+            .find(|r| value(r, "solver") == solver)
+            .unwrap_or_else(|| panic!("{solver} not in sweep.csv at {configuration} {floor}"));
+        let swept_median: f64 = value(row, "median_err_deg").parse().unwrap();
+        assert!(
+            (median - swept_median).abs() <= 5e-4 * swept_median,
+            "{line}: {solver} median {median} vs sweep.csv {swept_median}"
+        );
+        let least = here
+            .iter()
+            .filter_map(|r| value(r, "best_err_deg").parse::<f64>().ok())
+            .fold(f64::INFINITY, f64::min);
+        let best: f64 = cells[3]
+            .split("≤ best ")
+            .nth(1)
+            .unwrap()
+            .trim_end_matches('°')
+            .parse()
+            .unwrap();
+        assert!(
+            (best - least).abs() <= 5e-3 * least,
+            "{line}: best {best} vs {least}"
+        );
+        checked += 1;
+    }
+    assert!(checked >= 2, "{headline}");
+
     // The main report never pools sweep points: each point's rows of stats.csv and
     // comparisons.csv equal those of the unswept rerun at that value (with the sweep column
     // appended), so the tests and rankings are over one problem each.

@@ -59,6 +59,9 @@ pub struct DesignRequest {
     /// The vehicle (track, wheelbase and largest inner angle given; the pivot as the paper's,
     /// its height scaled with the track).
     pub vehicle: Vehicle,
+    /// The kingpin offset (cm) the designer gave: the vehicle's `track` is then the kingpin
+    /// distance `w`, the wheel track less twice this; 0 when the track given was `w`.
+    pub kingpin_offset_cm: f64,
     /// The mechanisms to consider (at least one).
     pub mechanisms: Vec<Mechanism>,
     /// The transmission floor (degrees), if any.
@@ -92,13 +95,23 @@ pub fn manifest_text(request: &DesignRequest) -> String {
     let floor = request
         .floor_deg
         .map_or(String::new(), |f| format!("min_transmission_deg = {f:?}\n"));
+    let offset = request.kingpin_offset_cm;
+    let track_words = if offset > 0.0 {
+        format!(
+            "wheel track {} cm with a kingpin offset of {offset} cm (kingpins {} cm apart)",
+            v.track + 2.0 * offset,
+            v.track
+        )
+    } else {
+        format!("track {} cm", v.track)
+    };
     format!(
         "# Written by `steerbench design`; `steerbench run` of it reproduces every design.\n\
          name = \"design\"\n\
-         description = \"A steering linkage for a vehicle of wheelbase {wheelbase} cm and track \
-         {track} cm: every configuration of {list}, both turns{floor_words}, alignment {alignment}\"\n\
+         description = \"A steering linkage for a vehicle of wheelbase {wheelbase} cm and \
+         {track_words}: every configuration of {list}, both turns{floor_words}, alignment {alignment}\"\n\
          {mechanism}seed = 2018\nreplicates = {seeds}\nconfigurations = \"all\"\nbudget = {budget}\n\n\
-         [vehicle]\ntrack = {track:?}\nwheelbase = {wheelbase:?}\nmax_inner_deg = {inner:?}\n\n\
+         [vehicle]\n# Kingpin to kingpin (docs/model.md's w).\ntrack = {track:?}\nwheelbase = {wheelbase:?}\nmax_inner_deg = {inner:?}\n\n\
          [objective]\nturns = \"both\"\nalignment = \"{alignment}\"\n{floor}{sweep}\n\
          [[solver]]\nname = \"de-stage\"\nkind = \"de\"\nstandalone = false\n\n\
          [[solver]]\nname = \"sqp\"\nkind = \"sqp\"\nstandalone = false\n\n\
@@ -126,6 +139,33 @@ pub fn manifest_text(request: &DesignRequest) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_kingpin_offset_moves_the_kingpins_in_from_the_wheel_track() {
+        // A wheel track of 150 cm and kingpins 5 cm in from each wheel: w = 140 cm, the model's
+        // track (eq. 1's w).
+        let request = DesignRequest {
+            vehicle: Vehicle {
+                track: 150.0 - 2.0 * 5.0,
+                wheelbase: 260.0,
+                ..Vehicle::default()
+            },
+            kingpin_offset_cm: 5.0,
+            mechanisms: vec![Mechanism::PAPER],
+            floor_deg: Some(35.0),
+            alignment: Alignment::Toe,
+            seeds: 1,
+            budget: 100,
+        };
+        let text = manifest_text(&request);
+        let manifest =
+            crate::experiment::manifest::parse(std::path::Path::new("design.toml"), &text).unwrap();
+        assert_eq!(manifest.vehicle.track, 140.0);
+        assert!(
+            text.contains("wheel track 150 cm with a kingpin offset of 5 cm"),
+            "{text}"
+        );
+    }
 
     #[test]
     fn lengths_in_every_unit() {

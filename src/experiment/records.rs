@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{atomic, manifest};
 use crate::model::tolerance::ToleranceReport;
-use crate::model::{Configuration, Design, Mechanism, Status};
+use crate::model::{Configuration, Design, Mechanism, Status, Turns};
 
 /// One row of `runs.csv`: a finished run and the metrics of its best design. The columns docs/results-folder.md
 /// names come first, in its order. The tolerance columns name the built dimensions as
@@ -38,10 +38,16 @@ pub struct RunRecord {
     pub wall_ms: f64,
     /// Best objective `F`.
     pub objective: f64,
-    /// Max structural error over the left-turn sweep (degrees).
+    /// Max structural error over the sweeps of the turning directions the objective includes
+    /// (degrees; the worse of `max_err_left_deg` and `max_err_right_deg` with `turns = "both"`).
     pub max_err_deg: f64,
     /// RMS structural error over the left-turn sweep (degrees).
     pub rms_err_deg: f64,
+    /// Max structural error over the left-turn sweep (degrees). Empty in a folder written before
+    /// `max_err_deg` covered the objective's turns, where `max_err_deg` was the left turn's
+    /// ([`RunRecord::upgrade_turns`]).
+    #[serde(default)]
+    pub max_err_left_deg: Option<f64>,
     /// Max structural error over the right-turn sweep (degrees).
     pub max_err_right_deg: f64,
     /// Smallest transmission angle over the left-turn sweep (degrees).
@@ -230,6 +236,31 @@ pub struct RunRecord {
 }
 
 impl RunRecord {
+    /// Max structural error over the left-turn sweep (degrees), in a folder of any age (an old
+    /// record's `max_err_deg` was the left turn's).
+    pub fn left_err_deg(&self) -> f64 {
+        self.max_err_left_deg.unwrap_or(self.max_err_deg)
+    }
+
+    /// Brings a record of a folder written before `max_err_deg` covered the objective's turns
+    /// (its `max_err_left_deg` empty, its `max_err_deg` the left turn's) to today's columns:
+    /// `max_err_left_deg` is the old `max_err_deg`, and with `turns = "both"` `max_err_deg` is the
+    /// worse of both turns. Returns whether the record was such an old one whose `max_err_deg`
+    /// changed, so that its folder's traces (left turns alone) can be flagged.
+    pub fn upgrade_turns(&mut self, turns: Turns) -> bool {
+        if self.max_err_left_deg.is_some() {
+            return false;
+        }
+        self.max_err_left_deg = Some(self.max_err_deg);
+        match turns {
+            Turns::Left => false,
+            Turns::Both => {
+                self.max_err_deg = self.max_err_deg.max(self.max_err_right_deg);
+                true
+            }
+        }
+    }
+
     /// Fills the tolerance columns from the analysis of the run's design (`ms` its wall time).
     pub fn set_tolerance(&mut self, report: &ToleranceReport, ms: f64) {
         self.tol_nominal_err_deg = Some(report.nominal_err_deg);
@@ -349,7 +380,9 @@ pub struct TraceRecord {
     pub evaluations: u64,
     /// Best objective so far.
     pub objective: f64,
-    /// Max structural error of that best design over the left-turn sweep (degrees).
+    /// Max structural error of that best design over the turning directions the objective
+    /// includes (degrees; left turns alone in a folder written before it covered both,
+    /// [`RunRecord::upgrade_turns`]).
     pub max_err_deg: f64,
     /// Position of the run in the plan.
     pub run: usize,
@@ -384,7 +417,8 @@ pub struct AnytimeRecord {
     pub evaluations: u64,
     /// The best-so-far `F` at `evaluations` (the run's result on the last `budget` row).
     pub objective: f64,
-    /// Dense-sweep max structural error of that design (`budget` rows; degrees).
+    /// Dense-sweep max structural error of that design over the objective's turning directions
+    /// (`budget` rows; degrees; left turns alone in a folder written before it covered both).
     pub max_err_deg: Option<f64>,
     /// Status of that design (`budget` rows).
     pub status: Option<Status>,
@@ -726,7 +760,7 @@ pub trait Table: Serialize {
 
 impl Table for RunRecord {
     const HEADER: &'static str = "solver,t1,t2,t3,replicate,seed,evaluations,wall_ms,objective,\
-max_err_deg,rms_err_deg,max_err_right_deg,min_transmission_deg,assembles,a,b,c,d,e,beta,status,\
+max_err_deg,rms_err_deg,max_err_left_deg,max_err_right_deg,min_transmission_deg,assembles,a,b,c,d,e,beta,status,\
 run,kind,stop,penalty,worst_inner_deg,rms_err_right_deg,right_reach_deg,right_locks,\
 min_transmission_right_deg,straight_outer_deg,objective_kind,minimax_gap_deg,minimax_active_extrema,\
 mechanism,r,h,\

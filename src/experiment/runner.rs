@@ -1151,6 +1151,7 @@ pub fn run_rows(
         objective: outcome.objective,
         max_err_deg: m.max_err_deg,
         rms_err_deg: m.rms_err_deg,
+        max_err_left_deg: Some(m.max_err_left_deg),
         max_err_right_deg: m.max_err_right_deg,
         min_transmission_deg: m.min_transmission_deg,
         assembles: m.assembles,

@@ -146,12 +146,17 @@ pub struct Metrics {
     pub objective: f64,
     /// `P` at the precision points (eq. 13, without `kappa`).
     pub penalty: f64,
-    /// `max |eps|` over the left-turn sweep (degrees).
+    /// `max |eps|` over the sweeps of the turning directions the objective includes
+    /// (docs/metrics.md#the-error-of-the-objectives-turns; degrees): the left turn's with
+    /// `turns = "left"`, the worse of [`Metrics::max_err_left_deg`] and
+    /// [`Metrics::max_err_right_deg`] with `turns = "both"`. What the report ranks by.
     pub max_err_deg: f64,
     /// RMS of `eps` over the left-turn sweep (degrees).
     pub rms_err_deg: f64,
     /// `delta_i` at which the left-turn maximum occurs (degrees).
     pub worst_inner_deg: f64,
+    /// `max |eps|` over the left-turn sweep (degrees).
+    pub max_err_left_deg: f64,
     /// `max |eps|` over the right-turn sweep (degrees), up to the lock if it locks.
     pub max_err_right_deg: f64,
     /// Smallest transmission angle of the four joints (docs/model.md#transmission-joints) over the left-turn sweep (degrees,
@@ -287,7 +292,8 @@ pub fn evaluate(objective: &Objective, x: &Design, points: usize) -> Metrics {
         objective: breakdown.objective,
         ackermann: breakdown.ackermann,
         penalty: breakdown.penalty,
-        max_err_deg: left.max_abs,
+        max_err_deg: objective_turns_error(objective, left.max_abs, right.max_abs),
+        max_err_left_deg: left.max_abs,
         rms_err_deg: left.rms,
         worst_inner_deg: left.worst_inner,
         max_err_right_deg: right.max_abs,
@@ -317,6 +323,15 @@ pub fn sweep_status(objective: &Objective, sweep: &Sweep) -> Status {
         Status::BelowFloor
     } else {
         Status::Ok
+    }
+}
+
+/// The max structural error over the turning directions the objective includes, from each
+/// direction's own (degrees): the left turn's, or with `turns = "both"` the worse of the two.
+pub fn objective_turns_error(objective: &Objective, left_deg: f64, right_deg: f64) -> f64 {
+    match objective.settings().turns {
+        Turns::Left => left_deg,
+        Turns::Both => left_deg.max(right_deg),
     }
 }
 
@@ -538,17 +553,28 @@ impl RightTurn {
     }
 }
 
-/// `max |eps|` over the left-turn sweep alone (degrees): [`Metrics::max_err_deg`] without the
-/// right-turn search, for the many trace rows of a run.
+/// [`Metrics::max_err_deg`] alone (degrees), for the many trace rows of a run: with
+/// `turns = "left"` the left-turn sweep without the right turn's root search; with
+/// `turns = "both"` the worse of both sweeps, exactly as [`evaluate`] reports it.
 pub fn max_error_deg(objective: &Objective, x: &Design, points: usize) -> f64 {
     let linkage = objective.linkage(x);
     let points = points.max(2);
-    let max_inner = objective.vehicle().max_inner_deg;
-    (0..points)
-        .map(|j| {
-            let inner_deg = max_inner * j as f64 / (points - 1) as f64;
-            let (_, outer_deg) = pose_at(&linkage, inner_deg);
-            structural_error_deg(ackermann_deg(objective, inner_deg), outer_deg).abs()
-        })
-        .fold(0.0, f64::max)
+    match objective.settings().turns {
+        Turns::Left => {
+            let max_inner = objective.vehicle().max_inner_deg;
+            (0..points)
+                .map(|j| {
+                    let inner_deg = max_inner * j as f64 / (points - 1) as f64;
+                    let (_, outer_deg) = pose_at(&linkage, inner_deg);
+                    structural_error_deg(ackermann_deg(objective, inner_deg), outer_deg).abs()
+                })
+                .fold(0.0, f64::max)
+        }
+        Turns::Both => {
+            let sweep = sweep_linkage(objective, &linkage, points);
+            let left = ErrorSummary::of(&sweep.left).max_abs;
+            let right = ErrorSummary::of(&sweep.right).max_abs;
+            objective_turns_error(objective, left, right)
+        }
+    }
 }

@@ -1,21 +1,17 @@
 //! The design sheet of `steerbench design` (`design.md`), read from a results folder's CSV like
 //! the rest of the report: per mechanism the best `ok` design over every configuration and seed
-//! (least max structural error over both turns, the worse of `max_err_deg` and
-//! `max_err_right_deg`), its dimensions in the designer's unit, its errors, transmission angle,
+//! (least max structural error over both turns, `max_err_deg`, the worse of `max_err_left_deg`
+//! and `max_err_right_deg`), its dimensions in the designer's unit, its errors, transmission angle,
 //! tolerance columns where analysed and bounds it sits on, and a recommendation with the numbers
 //! behind it.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::figures::{self, Chosen};
 use super::{Results, is_ok};
 use crate::experiment::records::RunRecord;
 use crate::model::{Mechanism, VARIABLE_NAMES};
-
-/// The error a design sheet ranks by: the worse of the two turns (the objective covers both).
-fn both_turns_err(run: &RunRecord) -> f64 {
-    run.max_err_deg.max(run.max_err_right_deg)
-}
 
 /// `design.md` for the folder `results` (the run folder) under `out`, lengths in `unit` (`cm`
 /// per unit `cm_per_unit`); `figures` the report's figure files, relative to `out`.
@@ -37,12 +33,12 @@ pub fn write(
         if let Some(run) = ok
             .iter()
             .copied()
-            .min_by(|a, b| both_turns_err(a).total_cmp(&both_turns_err(b)))
+            .min_by(|a, b| a.max_err_deg.total_cmp(&b.max_err_deg))
         {
             best.push((mechanism, run, ok.len(), runs.len()));
         }
     }
-    best.sort_by(|a, b| both_turns_err(a.1).total_cmp(&both_turns_err(b.1)));
+    best.sort_by(|a, b| a.1.max_err_deg.total_cmp(&b.1.max_err_deg));
     let length = |cm: f64| format!("{:.4} {unit}", cm / cm_per_unit);
     let mut text = String::new();
     let v = &m.vehicle;
@@ -81,14 +77,14 @@ pub fn write(
                 "**{}**: the least structural error, {:.4} deg over both turns (left {:.4}, right \
                  {:.4}), least transmission angle {:.1} deg",
                 mechanism,
-                both_turns_err(run),
                 run.max_err_deg,
+                run.left_err_deg(),
                 run.max_err_right_deg,
                 run.min_transmission_deg.min(run.min_transmission_right_deg)
             );
             let others: Vec<String> = best[1..]
                 .iter()
-                .map(|(m, r, _, _)| format!("{m} {:.4} deg", both_turns_err(r)))
+                .map(|(m, r, _, _)| format!("{m} {:.4} deg", r.max_err_deg))
                 .collect();
             if others.is_empty() {
                 let _ = writeln!(text, ".\n");
@@ -128,7 +124,7 @@ pub fn write(
              | max structural error (deg) | {:.4} | {:.4} |\n\
              | RMS structural error (deg) | {:.4} | {:.4} |\n\
              | least transmission angle (deg) | {:.1} | {:.1} |\n",
-            run.max_err_deg,
+            run.left_err_deg(),
             run.max_err_right_deg,
             run.rms_err_deg,
             run.rms_err_right_deg,
@@ -150,6 +146,9 @@ pub fn write(
                 run.on_bounds.replace(';', "`, `")
             );
         }
+        for (file, what) in mechanism_figures(results, out, *mechanism, run)? {
+            let _ = writeln!(text, "![{what}]({file})\n");
+        }
     }
     if !figures.is_empty() {
         let _ = writeln!(text, "## Figures\n");
@@ -160,4 +159,53 @@ pub fn write(
     let path = out.join("design.md");
     crate::experiment::atomic::write(&path, text.as_bytes())?;
     Ok(path)
+}
+
+/// The drawing (full lock right, straight ahead, full lock left) and the structural error and
+/// wheel-angle curves of both turns of a mechanism's best design, written to `out` as
+/// `{mechanism}-linkage.svg`, `-error.svg` and `-delta.svg`: their file names and captions.
+fn mechanism_figures(
+    results: &Results,
+    out: &Path,
+    mechanism: Mechanism,
+    run: &RunRecord,
+) -> std::io::Result<Vec<(String, &'static str)>> {
+    let Some(configuration) = run.configuration() else {
+        return Ok(Vec::new());
+    };
+    let sweep = results
+        .manifest
+        .sweep
+        .names()
+        .into_iter()
+        .zip(results.point_of(run))
+        .map(|(name, value)| (name, value.to_string()))
+        .collect();
+    let chosen = Chosen {
+        configuration,
+        run,
+        sweep,
+        why: format!("the best {mechanism} design"),
+    };
+    let [error, delta, linkage] =
+        figures::chosen_figures(results, &chosen).map_err(std::io::Error::other)?;
+    let mut files = Vec::new();
+    for (svg, suffix, what) in [
+        (
+            linkage,
+            "linkage",
+            "the linkage at full lock right, straight ahead and full lock left",
+        ),
+        (error, "error", "structural error over both turns"),
+        (
+            delta,
+            "delta",
+            "outer wheel angle against Ackermann's, both turns",
+        ),
+    ] {
+        let file = format!("{mechanism}-{suffix}.svg");
+        crate::experiment::atomic::write(&out.join(&file), svg.as_bytes())?;
+        files.push((file, what));
+    }
+    Ok(files)
 }

@@ -286,7 +286,7 @@ mod tests {
     fn run(evaluations: u64, objective: f64) -> RunRecord {
         let mut r: RunRecord = csv::Reader::from_reader(
             format!(
-                "{}\nga,-1,-1,-1,0,1,{evaluations},1.0,{objective},0.1,0.1,0.1,50,true,\
+                "{}\nga,-1,-1,-1,0,1,{evaluations},1.0,{objective},0.1,0.1,,0.1,50,true,\
                  10,40,12,12,0,280,ok,0,ga,budget,0,0,0,40,false,50,0,least_squares,,,six_bar,,\n",
                 // The columns before the tolerance ones (empty without a box, and optional).
                 <RunRecord as records::Table>::HEADER

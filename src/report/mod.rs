@@ -90,6 +90,9 @@ pub struct Source {
     pub runs: usize,
     /// Its manifest's `[tolerance]` box, the one its `tol_` columns were computed over.
     pub tolerance: Option<Tolerance>,
+    /// Written before `max_err_deg` covered both turns of its `turns = "both"` objective: its
+    /// runs' errors are upgraded on reading, its trace and anytime errors are left turns' alone.
+    pub left_traces: bool,
 }
 
 /// The configurations that `runs` hold, in the manifest's order, then any others in the order of
@@ -153,6 +156,9 @@ struct Folder {
     points: Vec<Vec<f64>>,
     trace: Vec<TraceRecord>,
     anytime: Vec<AnytimeRecord>,
+    /// Written before `max_err_deg` covered both turns of a `turns = "both"` objective: its runs
+    /// are upgraded ([`RunRecord::upgrade_turns`]), its trace and anytime errors are left turns'.
+    left_traces: bool,
 }
 
 impl Folder {
@@ -194,10 +200,14 @@ impl Folder {
             ));
         }
         let manifest = manifest::load(&dir.join("manifest.toml")).map_err(|e| e.to_string())?;
-        let (runs, points): (Vec<RunRecord>, Vec<Vec<f64>>) =
+        let (mut runs, points): (Vec<RunRecord>, Vec<Vec<f64>>) =
             records::read_with(&dir.join("runs.csv"), &manifest.sweep.names())?
                 .into_iter()
                 .unzip();
+        let turns = manifest.objective.turns;
+        let left_traces = runs
+            .iter_mut()
+            .fold(false, |old, run| run.upgrade_turns(turns) | old);
         let trace_path = dir.join("trace.csv");
         let trace: Vec<TraceRecord> = if trace_path.exists() {
             records::read(&trace_path)?
@@ -233,6 +243,7 @@ impl Folder {
             points,
             trace,
             anytime,
+            left_traces,
         })
     }
 
@@ -400,6 +411,7 @@ impl Results {
                 solvers: labels.len(),
                 runs: folder.runs.len(),
                 tolerance: folder.manifest.tolerance,
+                left_traces: folder.left_traces,
             })
             .collect();
         let mut results = Results {

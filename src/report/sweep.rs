@@ -5,7 +5,7 @@
 //! (max error, min transmission angle) over every `ok` final design.
 //!
 //! A design's error is `max |eps|` (eq. 31) over the turning directions its objective includes
-//! (the larger of `max_err_deg` and `max_err_right_deg` when `turns = "both"`), and its
+//! (`max_err_deg`: with `turns = "both"` the worse of both turns, as in every other table), and its
 //! transmission angle the least of the four joints' (docs/model.md#transmission-joints) over the same directions. A design
 //! `p` dominates `q` when `err_p <= err_q` and `mu_p >= mu_q`, one of them strictly; the front is
 //! the set of designs no other design dominates.
@@ -68,13 +68,11 @@ fn swept_runs(results: &Results) -> Result<Vec<SweptRun>, String> {
         .map(|run| {
             let point = results.point_of(run).to_vec();
             let run = run.clone();
-            let (error_deg, transmission_deg) = if both {
-                (
-                    run.max_err_deg.max(run.max_err_right_deg),
-                    run.min_transmission_deg.min(run.min_transmission_right_deg),
-                )
+            let error_deg = run.max_err_deg;
+            let transmission_deg = if both {
+                run.min_transmission_deg.min(run.min_transmission_right_deg)
             } else {
-                (run.max_err_deg, run.min_transmission_deg)
+                run.min_transmission_deg
             };
             SweptRun {
                 run,

@@ -181,6 +181,32 @@ fn preamble(summary: &Summary) -> Vec<String> {
          of an ok run there; runs within the error resolution of it reach it).",
         targets.join(", ")
     ));
+    lines.push(if summary.left_turns_only {
+        "Max structural error (max_err_deg): over the dense sweep of left turns, the only turns \
+         the objective covers."
+            .to_string()
+    } else {
+        "Max structural error (max_err_deg): over the dense sweeps of both turns the objective \
+         covers, the worse of left (max_err_left_deg) and right (max_err_right_deg); every \
+         ranking, median, target and trace here uses it."
+            .to_string()
+    });
+    let old_folders: Vec<String> = summary
+        .sources
+        .iter()
+        .filter(|s| s.left_traces)
+        .map(|s| format!("`{}`", s.dir.display()))
+        .collect();
+    if !old_folders.is_empty() {
+        lines.push(format!(
+            "Written before max_err_deg covered both turns: {}. Its runs' errors are read as the \
+             worse of its max_err_deg (then left turns alone) and max_err_right_deg, but its \
+             traces and anytime rows hold left-turn errors, so the hitting times, the \
+             convergence figures and the fixed-budget errors below budget see left turns alone: \
+             rerun it to measure them over both.",
+            old_folders.join(", ")
+        ));
+    }
     lines.push(format!(
         "Methods. Error statistics (median, IQR, {}-resample bootstrap 95 % CI of the median, \
          ChaCha8 seed {}) are over ok runs only, with the count beside them; F statistics over all \

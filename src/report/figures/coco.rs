@@ -394,7 +394,7 @@ mod tests {
     fn run(replicate: u64, status: &str) -> RunRecord {
         let header = RunRecord::HEADER.split(",tol_").next().expect("a header");
         let text = format!(
-            "{header}\nga,-1,-1,-1,{replicate},1,1000,1.0,0.001,0.1,0.1,0.1,50,true,\
+            "{header}\nga,-1,-1,-1,{replicate},1,1000,1.0,0.001,0.1,0.1,,0.1,50,true,\
              10,40,12,12,0,280,{status},{replicate},ga,budget,0,0,0,40,false,50,0,least_squares,,,six_bar,,\n"
         );
         csv::Reader::from_reader(text.as_bytes())

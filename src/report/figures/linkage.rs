@@ -1,14 +1,18 @@
-//! The paper's Fig. 5: the chosen linkage drawn at three left-wheel angles (0, half and full
-//! `delta_i,max`), with the wheels' headings, on equal axes, as its mechanism's
-//! [`Drawing`](crate::model::mechanism::Drawing) says: for the six-bar (docs/model.md) the steering
-//! arms `A1C1` and `A2C2`, the tie rods `C1D1` and `D2C2`, the bellcrank `B D1 D2` filled.
+//! The paper's Fig. 5: the chosen linkage drawn in three poses, with the wheels' headings, on
+//! equal axes, as its mechanism's [`Drawing`](crate::model::mechanism::Drawing) says: for the
+//! six-bar (docs/model.md) the steering arms `A1C1` and `A2C2`, the tie rods `C1D1` and `D2C2`,
+//! the bellcrank `B D1 D2` filled. The linkage is the one its objective builds (under
+//! `alignment = "toe"` with its adjustable tie rod re-set, docs/model.md#alignment). With left
+//! turns alone the poses are the paper's, left-wheel angles 0, `delta_i,max / 2` and
+//! `delta_i,max`; with both turns they are full lock to the right (the right wheel at its
+//! largest inner angle of the sweep), straight ahead and full lock to the left.
 
 use plotters::prelude::*;
 
 use super::style::{self, Corner, Look};
-use super::{Chosen, Results, design_label, extent, linear_range};
-use crate::model::Linkage;
+use super::{Chosen, design_label, extent, linear_range};
 use crate::model::kinematics::Node;
+use crate::model::{Objective, Sweep, Turns};
 
 /// Printed height of Fig. 5.
 const HEIGHT: u32 = 640;
@@ -30,11 +34,10 @@ struct Drawn {
     right_wheel: [(f64, f64); 2],
 }
 
-/// Fig. 5 of the chosen run.
-pub fn figure(results: &Results, chosen: &Chosen<'_>) -> Result<String, String> {
-    let (vehicle, _) = results.manifest.problem_at(results.point_of(chosen.run));
-    let x = chosen.run.design();
-    let linkage = Linkage::new(&vehicle, &x, chosen.configuration);
+/// Fig. 5 of the chosen run, whose `sweep` under `objective` gives the right turn's full lock.
+pub fn figure(chosen: &Chosen<'_>, objective: &Objective, sweep: &Sweep) -> Result<String, String> {
+    let vehicle = *objective.vehicle();
+    let linkage = objective.linkage(&chosen.run.design());
     let drawing = linkage.mechanism.drawing();
     let a1 = (0.0, 0.0);
     let a2 = (vehicle.right_kingpin().x, vehicle.right_kingpin().y);
@@ -49,7 +52,15 @@ pub fn figure(results: &Results, chosen: &Chosen<'_>) -> Result<String, String> 
         ]
     };
     let sig = |v: f64| super::super::format::sig(v, 3);
-    let poses: Vec<Drawn> = [0.0, 0.5 * max_inner, max_inner]
+    // Left-wheel angles of the poses drawn (module docs).
+    let angles: Vec<f64> = match objective.settings().turns {
+        Turns::Left => vec![0.0, 0.5 * max_inner, max_inner],
+        Turns::Both => {
+            let right_lock = sweep.right.last().map_or(-max_inner, |p| p.left_deg);
+            vec![right_lock, 0.0, max_inner]
+        }
+    };
+    let poses: Vec<Drawn> = angles
         .iter()
         .enumerate()
         .map(|(k, &inner)| {
@@ -97,7 +108,10 @@ pub fn figure(results: &Results, chosen: &Chosen<'_>) -> Result<String, String> 
     let ((x_lo, x_hi), (y_lo, y_hi)) = (extent(xs), extent(ys));
     let (x_lo, x_hi) = linear_range(x_lo, x_hi);
     let (y_lo, y_hi) = linear_range(y_lo, y_hi);
-    let title = "Fig. 5: the linkage at three steering angles";
+    let title = match objective.settings().turns {
+        Turns::Left => "Fig. 5: the linkage at three steering angles",
+        Turns::Both => "Fig. 5: the linkage at full lock right, straight ahead and full lock left",
+    };
     let subtitle = design_label(chosen);
     // Equal aspect ratio: measure the plotting area once, then widen the shorter data range.
     let (pw, ph) = {

@@ -231,28 +231,36 @@ pub fn all(results: &Results, choice: &Choice) -> Result<Vec<(String, String)>, 
         out.push((ECDF_ALL.into(), coco::ecdf_all(&configurations, &solvers)?));
     }
     if let Some(chosen) = chosen {
-        // Figs. 6 and 7 read the same sweep of the same design: sweep it once.
-        let objective = results
-            .objective_of(chosen.run)
-            .expect("a chosen run has a configuration");
-        let sweep = metrics::sweep(
-            &objective,
-            &chosen.run.design(),
-            objective.settings().sweep_points,
+        let [error, delta, linkage] = chosen_figures(results, &chosen)?;
+        out.extend(
+            CHOSEN_FIGURES
+                .iter()
+                .map(|f| f.to_string())
+                .zip([error, delta, linkage]),
         );
-        let max_inner = objective.vehicle().max_inner_deg;
-        let [error_file, delta_file, linkage_file] = CHOSEN_FIGURES;
-        out.push((
-            error_file.into(),
-            angles::error_figure(&chosen, max_inner, &sweep)?,
-        ));
-        out.push((
-            delta_file.into(),
-            angles::delta_figure(&chosen, max_inner, &sweep)?,
-        ));
-        out.push((linkage_file.into(), linkage::figure(results, &chosen)?));
     }
     Ok(out)
+}
+
+/// Figs. 6, 5 and 7 of one chosen run, in the order of [`CHOSEN_FIGURES`]: its structural error,
+/// its wheel angles against Ackermann's and its drawing, all of the linkage as its objective
+/// builds it (aligned under `alignment = "toe"`).
+pub fn chosen_figures(results: &Results, chosen: &Chosen<'_>) -> Result<[String; 3], String> {
+    // Figs. 6 and 7 and the drawing read the same sweep of the same design: sweep it once.
+    let objective = results
+        .objective_of(chosen.run)
+        .ok_or("a chosen run has a configuration")?;
+    let sweep = metrics::sweep(
+        &objective,
+        &chosen.run.design(),
+        objective.settings().sweep_points,
+    );
+    let max_inner = objective.vehicle().max_inner_deg;
+    Ok([
+        angles::error_figure(chosen, max_inner, &sweep)?,
+        angles::delta_figure(chosen, max_inner, &sweep)?,
+        linkage::figure(chosen, &objective, &sweep)?,
+    ])
 }
 
 /// The subtitle naming the chosen run.
