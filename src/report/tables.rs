@@ -191,20 +191,23 @@ fn preamble(summary: &Summary) -> Vec<String> {
          ranking, median, target and trace here uses it."
             .to_string()
     });
-    let old_folders: Vec<String> = summary
-        .sources
-        .iter()
-        .filter(|s| s.left_traces)
-        .map(|s| format!("`{}`", s.dir.display()))
+    // Folders are named by position, not path: the report reads the same wherever it is written.
+    let old: Vec<usize> = (0..summary.sources.len())
+        .filter(|&i| summary.sources[i].left_traces)
         .collect();
-    if !old_folders.is_empty() {
+    if !old.is_empty() {
+        let which = if summary.sources.len() == 1 {
+            "this folder".to_string()
+        } else {
+            let numbers: Vec<String> = old.iter().map(|i| format!("folder {}", i + 1)).collect();
+            numbers.join(", ")
+        };
         lines.push(format!(
-            "Written before max_err_deg covered both turns: {}. Its runs' errors are read as the \
-             worse of its max_err_deg (then left turns alone) and max_err_right_deg, but its \
-             traces and anytime rows hold left-turn errors, so the hitting times, the \
-             convergence figures and the fixed-budget errors below budget see left turns alone: \
-             rerun it to measure them over both.",
-            old_folders.join(", ")
+            "Written before max_err_deg covered both turns: {which}. Its runs' errors are read as \
+             the worse of its max_err_deg (then left turns alone) and max_err_right_deg, but its \
+             traces and anytime rows hold left-turn errors, so the hitting times, the convergence \
+             figures and the fixed-budget errors below budget see left turns alone: rerun it to \
+             measure them over both."
         ));
     }
     lines.push(format!(
