@@ -98,3 +98,82 @@ fn an_old_record_upgrades_to_the_objective_turns_error() {
     assert_eq!(left.left_err_deg(), 0.2);
     assert_eq!(old.left_err_deg(), 0.2);
 }
+
+#[test]
+fn a_both_turn_folder_from_before_the_column_reports_as_todays() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let manifest = common::small_manifest("turns", 3, 3, 2000, "").replace(
+        "budget = 2000\n",
+        "budget = 2000\n\n[objective]\nturns = \"both\"\nfixed = { e = 0.0 }\n",
+    );
+    std::fs::write(d.join("m.toml"), manifest).unwrap();
+    common::ok(common::steerbench(
+        d,
+        &["run", "m.toml", "--out", "new", "--threads", "2"],
+    ));
+    // The same folder as an older steerbench wrote it: no max_err_left_deg, max_err_deg the left
+    // turn's.
+    let old = d.join("old");
+    std::fs::create_dir(&old).unwrap();
+    for file in [
+        "manifest.toml",
+        "provenance.toml",
+        "trace.csv",
+        "anytime.csv",
+    ] {
+        std::fs::copy(d.join("new").join(file), old.join(file)).unwrap();
+    }
+    let mut reader = csv::Reader::from_path(d.join("new/runs.csv")).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    let at = |name: &str| headers.iter().position(|h| h == name).unwrap();
+    let (left, both) = (at("max_err_left_deg"), at("max_err_deg"));
+    let mut writer = csv::Writer::from_path(old.join("runs.csv")).unwrap();
+    writer
+        .write_record(
+            headers
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| *i != left)
+                .map(|(_, h)| h),
+        )
+        .unwrap();
+    let mut right_worse = 0;
+    for record in reader.records() {
+        let record = record.unwrap();
+        right_worse += usize::from(record[left] != record[both]);
+        let row: Vec<&str> = (0..record.len())
+            .filter(|&i| i != left)
+            .map(|i| if i == both { &record[left] } else { &record[i] })
+            .collect();
+        writer.write_record(row).unwrap();
+    }
+    writer.flush().unwrap();
+    assert!(
+        right_worse > 0,
+        "no run is worse on right turns: the test would prove nothing"
+    );
+    common::ok(common::steerbench(d, &["report", "new"]));
+    common::ok(common::steerbench(d, &["report", "old"]));
+    // Every statistic is today's; the summary only adds the note on the traces.
+    let read = |f: &str| std::fs::read_to_string(f).unwrap();
+    let new_dir = d.join("new");
+    let old_dir = d.join("old");
+    assert_eq!(
+        read(new_dir.join("stats.csv").to_str().unwrap()),
+        read(old_dir.join("stats.csv").to_str().unwrap())
+    );
+    let (new_summary, old_summary) = (
+        read(new_dir.join("summary.md").to_str().unwrap()),
+        read(old_dir.join("summary.md").to_str().unwrap()),
+    );
+    let note = "Written before max_err_deg covered both turns: this folder.";
+    assert!(!new_summary.contains(note));
+    let kept: String = old_summary
+        .lines()
+        .filter(|l| !l.starts_with(note))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert!(old_summary.contains(note));
+    assert_eq!(kept.replace("\n\n\n", "\n\n"), new_summary);
+}
