@@ -25,7 +25,7 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use super::kinematics::Linkage;
+use super::mechanism::Linkage;
 
 /// How a design is assembled (manifest `[objective] alignment`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]

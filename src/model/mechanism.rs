@@ -1,7 +1,8 @@
 //! What a steering mechanism is (docs/model.md, docs/extending.md): the [`MechanismModel`] trait,
 //! which a mechanism implements in a file of its own (the built-in three under
 //! [`super::mechanisms`], or a program outside the crate), and the [`Mechanism`] handle the rest
-//! of steerbench is written against.
+//! of steerbench is written against; and the [`Linkage`], the built linkage the trait's chains
+//! read, declared here with them (its poses are solved in [`super::linkage`]).
 //!
 //! Every mechanism shares the frame of docs/model.md, the left arm `C1 = A1 + a (cos phi, sin phi)`,
 //! `phi = delta_i - beta + 180` (eqs. 3–4), and the output `delta_o = wrap(atan2(C2 - A2) -
@@ -29,7 +30,7 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use super::design::{BETA, Design, MAX_SIGNS, N_VARS, VARIABLE_NAMES};
-use super::kinematics::{LANES, Length, Linkage, MAX_ROWS, Node, Poses, TransmissionJoint};
+use super::kinematics::{LANES, Length, MAX_ROWS, Node, Poses, TransmissionJoint};
 use super::tangent::{PARAMS, Seeds, TangentPoint, TangentPose};
 use super::vehicle::Vehicle;
 
@@ -330,4 +331,46 @@ impl<'de> Deserialize<'de> for Mechanism {
             ))
         })
     }
+}
+
+/// A built linkage of a mechanism on a vehicle, in one configuration, with everything that does
+/// not depend on the steering angle computed once (the sines and cosines of the arm angles among
+/// them). Each link has its own length (docs/model.md#built-dimensions); a mechanism reads only the fields it has, the
+/// others stay 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linkage {
+    /// The mechanism.
+    pub mechanism: Mechanism,
+    /// Left steering arm `a_L`.
+    pub arm_left: f64,
+    /// Right steering arm `a_R`.
+    pub arm_right: f64,
+    /// Left tie rod `b_L` (the four-bar's one tie rod).
+    pub tie_left: f64,
+    /// Right tie rod `b_R`.
+    pub tie_right: f64,
+    /// Left bellcrank arm `c_L`.
+    pub crank_left: f64,
+    /// Right bellcrank arm `c_R`.
+    pub crank_right: f64,
+    /// Bellcrank base `d`.
+    pub crank_base: f64,
+    /// Bellcrank pivot `B`.
+    pub pivot: Vector2<f64>,
+    /// Rack length `r = |R1R2|`.
+    pub rack_length: f64,
+    /// Rack height `h` (the rack slides along `y = h`).
+    pub rack_height: f64,
+    /// Right kingpin `A2`.
+    pub right_kingpin: Vector2<f64>,
+    /// `cos(beta_L)`.
+    pub cos_beta_left: f64,
+    /// `sin(beta_L)`.
+    pub sin_beta_left: f64,
+    /// `cos(beta_R)`.
+    pub cos_beta_right: f64,
+    /// `sin(beta_R)`.
+    pub sin_beta_right: f64,
+    /// The configuration signs (eq. 11; unused ones 0).
+    pub sides: [f64; 3],
 }

@@ -14,7 +14,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::design::Design;
-use super::kinematics::{Linkage, Pose, wrap_deg};
+use super::kinematics::wrap_deg;
+use super::linkage::Pose;
+use super::mechanism::Linkage;
 use super::objective::{Objective, Turns};
 
 /// How far (degrees of the left wheel) the right-turn search drives the linkage before it gives up:

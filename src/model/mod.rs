@@ -10,9 +10,11 @@
 //! ([`tangent`]); [`metrics`] sweeps a design densely for the structural error of eq. 31.
 
 pub mod alignment;
+pub mod configuration;
 pub mod design;
 pub mod interval;
 pub mod kinematics;
+pub mod linkage;
 pub mod mechanism;
 pub mod mechanisms;
 pub mod metrics;
@@ -24,9 +26,10 @@ pub mod tolerance;
 pub mod vehicle;
 
 pub use alignment::Alignment;
-pub use design::{Configuration, Design, N_VARS, VARIABLE_NAMES};
-pub use kinematics::{Linkage, Pose};
-pub use mechanism::Mechanism;
+pub use configuration::Configuration;
+pub use design::{Design, N_VARS, VARIABLE_NAMES};
+pub use linkage::Pose;
+pub use mechanism::{Linkage, Mechanism};
 pub use metrics::{Metrics, Status, Sweep, SweepPoint};
 pub use objective::{Breakdown, Linearization, Objective, ObjectiveSettings, Turns};
 pub use vehicle::{Pivot, Vehicle};

@@ -21,8 +21,8 @@ use serde::{Deserialize, Serialize};
 
 use super::alignment::{ALIGNED_DEG, ALIGNMENT_REACH, Alignment};
 use super::design::{Design, N_VARS};
-use super::kinematics::{Linkage, Poses};
-use super::mechanism::Mechanism;
+use super::kinematics::Poses;
+use super::mechanism::{Linkage, Mechanism};
 use super::tangent::{PARAMS, SOLVED_ROD, Seeds, unit_row};
 use super::{Configuration, Vehicle};
 

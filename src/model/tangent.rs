@@ -2,7 +2,7 @@
 //! (eqs. 3–10), with respect to any parameter vector `p` of `P` entries: the design variables
 //! (`P = N_VARS`, for the objective's Jacobian) or a mechanism's built dimensions (docs/model.md#built-dimensions).
 //!
-//! Every length of a [`Linkage`] is one parameter (its derivative a unit row of its index,
+//! Every length of a [`Linkage`](super::mechanism::Linkage) is one parameter (its derivative a unit row of its index,
 //! [`Seeds`]), the pivot `B` a 2 x P block, so the same chain serves both spaces, and in the design
 //! space the arithmetic is the one a design-indexed chain does: the same bits.
 //!
@@ -24,7 +24,7 @@
 use nalgebra::{RowSVector, SMatrix, Vector2};
 
 use super::design::{BETA, N_VARS};
-use super::kinematics::{Length, Linkage, MAX_ROWS, MIN_BASE_SQ, Node, perp};
+use super::kinematics::{Length, MAX_ROWS, MIN_BASE_SQ, Node, perp};
 use super::vehicle::Vehicle;
 
 /// Parameters of the design-space chain: the union design vector and, at [`SOLVED_ROD`], the
@@ -66,7 +66,7 @@ pub fn unit_row<const P: usize>(index: usize) -> Gradient<P> {
     row
 }
 
-/// Which parameter each quantity of a [`Linkage`] is (its derivative a unit row), and the pivot's
+/// Which parameter each quantity of a [`Linkage`](super::mechanism::Linkage) is (its derivative a unit row), and the pivot's
 /// derivative.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Seeds<const P: usize> {
@@ -148,7 +148,7 @@ impl<const P: usize> Seeds<P> {
     }
 }
 
-/// A pose with its derivatives: the nodes of [`super::kinematics::Pose`] and the assembly rows
+/// A pose with its derivatives: the nodes of [`super::linkage::Pose`] and the assembly rows
 /// with their gradients.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TangentPose<const P: usize> {
@@ -186,28 +186,6 @@ impl<const P: usize> TangentPose<P> {
             Node::Pivot => self.pivot,
             Node::RightKingpin => self.right_kingpin,
         }
-    }
-}
-
-impl Linkage {
-    /// The pose at the left-wheel angle given by its sine and cosine, with its derivatives with
-    /// respect to the parameters of `seeds` (eqs. 3–8 differentiated).
-    pub fn tangent_pose(
-        &self,
-        seeds: &Seeds<PARAMS>,
-        sin_inner: f64,
-        cos_inner: f64,
-    ) -> TangentPose<PARAMS> {
-        const P: usize = PARAMS;
-        // eqs. 3-4: C1 = a_L (cos phi, sin phi), phi = delta_i - beta_L + 180.
-        let direction = self.left_arm_direction(sin_inner, cos_inner);
-        let a = self.arm_left;
-        let dbeta_rad = unit_row::<P>(seeds.beta_left) * std::f64::consts::PI / 180.0;
-        let c1 = TangentPoint {
-            value: a * direction,
-            grad: direction * unit_row::<P>(seeds.arm_left) - a * perp(direction) * dbeta_rad,
-        };
-        self.mechanism.model().chain_tangent(self, seeds, c1)
     }
 }
 

@@ -48,8 +48,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::design::Design;
-use super::kinematics::Linkage;
-use super::mechanism::Mechanism;
+use super::mechanism::{Linkage, Mechanism};
 use super::metrics::{self, Status};
 use super::objective::{Objective, Turns};
 

@@ -13,9 +13,9 @@ use nalgebra::Vector2;
 
 use super::super::design::{Design, MAX_SIGNS};
 use super::super::kinematics::{
-    LANES, Length, Linkage, MAX_ROWS, Node, Poses, TransmissionJoint, triangulate_lanes,
+    LANES, Length, MAX_ROWS, Node, Poses, TransmissionJoint, triangulate_lanes,
 };
-use super::super::mechanism::{AdjustableTieRod, Drawing, MechanismModel, MechanismSpec};
+use super::super::mechanism::{AdjustableTieRod, Drawing, Linkage, MechanismModel, MechanismSpec};
 use super::super::reference::triangulate;
 use super::super::tangent::{PARAMS, Seeds, TangentPoint, TangentPose, triangulate_tangent};
 use super::super::vehicle::Vehicle;
