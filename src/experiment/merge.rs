@@ -7,11 +7,11 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use super::atomic;
+use super::folder::{RunError, check_same_version, claim_folder, io};
 use super::manifest;
 use super::plan::{Shard, plan};
 use super::provenance::{Provenance, mixed_versions, now_utc};
 use super::records::{self, AnytimeRecord, RunRecord, TraceRecord};
-use super::runner::{RunError, check_same_version, claim_folder, io};
 
 /// Merges finished shard folders into `out` (which must not hold results unless `force`, and must
 /// not be any other non-empty folder). Shards written by different code are refused unless
