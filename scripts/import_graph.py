@@ -217,13 +217,18 @@ class Graph:
         # Names a module binds by `use` (re-exported or, for its children, imported): module ->
         # {name: absolute segments}.
         self.reexports = {}
+        # Glob imports (`use x::*`): module -> [absolute module paths].
+        self.globs = {}
         for f in self.files:
             table = self.reexports.setdefault(f.module, {})
             for offset, segs, name, public in f.uses:
-                if segs[-1] != "*":
-                    absolute = self.absolute(f, offset, segs)
-                    if absolute is not None:
-                        table[name if segs[-1] != "self" else absolute[-1]] = absolute
+                absolute = self.absolute(f, offset, segs[:-1] if segs[-1] == "*" else segs)
+                if absolute is None:
+                    continue
+                if segs[-1] == "*":
+                    self.globs.setdefault(f.module, []).append(absolute)
+                else:
+                    table[name if segs[-1] != "self" else absolute[-1]] = absolute
 
     def absolute(self, f, offset, segs):
         """The absolute module path (from the crate root) of a path written at `offset` of `f`,
@@ -259,8 +264,25 @@ class Graph:
                     target = self.reexports.get(module, {}).get(rest[0])
                     if target is not None and (module, rest[0]) not in seen:
                         return self.resolve(target + rest[1:], seen + ((module, rest[0]),))
+                    if not self.defines(self.by_module[module], rest[0]):
+                        # An item a glob import brings in: the file of the glob's module that
+                        # defines it.
+                        for glob in self.globs.get(module, []):
+                            source = self.resolve(glob)
+                            if source is not None and self.defines(source, rest[0]):
+                                return source
                 return self.by_module[module]
         return None
+
+    @staticmethod
+    def defines(f, name):
+        """True when the file declares an item `name` (fn, type, trait, const, static, module)."""
+        pattern = (
+            r"\b(?:fn|struct|enum|union|trait|type|const|static|mod|macro_rules!)\s+"
+            + re.escape(name)
+            + r"\b"
+        )
+        return re.search(pattern, f.text) is not None
 
     def edges(self):
         """(from, to) -> [(line, path text)]."""
