@@ -22,20 +22,35 @@
 //! - A scenario has a usable design when its best solver's median score is at most
 //!   `usable_err_deg` ([`ReportSettings`]); the ranking's Friedman blocks are the scenarios where
 //!   every solver ran and a usable design exists, and Friedman's test needs two of them.
+//!
+//! This file holds the keys, the per-solver statistics, the scenarios, the headline, the ranking
+//! and the [`Summary`]; the comparison of two solvers is [`pairwise`], the anytime numbers
+//! ([`F` targets](targets) and fixed budgets) [`targets`], how designs hold when built [`built`],
+//! all re-exported here.
+
+mod built;
+mod pairwise;
+mod targets;
 
 use std::collections::BTreeMap;
 
 use super::format::{configuration_label, sig};
-use super::stats::{self, MannWhitney, PMethod, Resolution, Wilcoxon};
+use super::stats::{self, Resolution};
 use super::{
-    ALPHA, ERROR_TARGETS_DEG, FAILED_RUN_PENALTY_DEG, Group, Results, Source, bucket,
-    configuration_slug, failed, is_ok, run_order, score, score_with, succeeds,
+    ERROR_TARGETS_DEG, FAILED_RUN_PENALTY_DEG, Group, Results, Source, bucket, configuration_slug,
+    failed, is_ok, run_order, score, succeeds,
 };
 use crate::experiment::anytime;
 use crate::experiment::manifest::ReportSettings;
-use crate::experiment::records::{AnytimeRecord, RunRecord};
-use crate::model::tolerance::{Adjust, Tolerance};
+use crate::experiment::records::RunRecord;
 use crate::model::{Configuration, Metrics, Status, Turns};
+
+pub use built::{Built, BuiltBox, BuiltStats, most_robust};
+pub use pairwise::{Pairwise, Test, Verdict, correct, find_pair, pairwise, pairwise_on};
+pub use targets::{
+    BudgetCell, F_TARGET_RULE, F_TARGET_RULE_SHORT, at_budget, budget_cell, design_at_budget,
+    f_attempt, f_hit, fixed_budgets, hardest_f_target,
+};
 
 /// Multiples of the best `F` of a scenario (rounded up to the `anytime` grid) at which ERT is
 /// reported: three decades above it, two, one, and the best itself.
@@ -76,17 +91,6 @@ pub fn error_resolution(settings: &ReportSettings) -> Resolution {
         absolute: settings.error_resolution_deg,
         relative: 0.0,
     }
-}
-
-/// The designs of a solver's runs at a fixed budget ([`design_at_budget`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BudgetCell {
-    /// Runs with a design by the budget.
-    pub runs: usize,
-    /// Of them, runs whose design was ok then.
-    pub ok: usize,
-    /// Median max error of those ok designs (`NaN` without one).
-    pub median_err: f64,
 }
 
 /// The statistics of one solver in one scenario.
@@ -135,148 +139,6 @@ pub struct GroupStats {
     pub right_lock_deg: f64,
 }
 
-/// The verdict of a comparison (`comparisons.csv` spelling by [`Verdict::as_str`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Verdict {
-    /// `a` has lower scores.
-    ABetter,
-    /// `b` has lower scores.
-    BBetter,
-    /// No significant difference at [`ALPHA`] after Holm.
-    NoDifference,
-    /// Either has no ok run: nothing was tested.
-    NotComparable,
-}
-
-impl Verdict {
-    /// The CSV spelling.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Verdict::ABetter => "a_better",
-            Verdict::BBetter => "b_better",
-            Verdict::NoDifference => "no_difference",
-            Verdict::NotComparable => "not_comparable",
-        }
-    }
-}
-
-/// The test behind a comparison.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Test {
-    /// Paired runs: Wilcoxon signed-rank on the resolved differences.
-    Wilcoxon(Wilcoxon),
-    /// Unpaired runs: Mann–Whitney U on the resolved scores.
-    MannWhitney(MannWhitney),
-}
-
-impl Test {
-    /// Its two-sided p-value.
-    pub fn p(&self) -> f64 {
-        match self {
-            Test::Wilcoxon(w) => w.p,
-            Test::MannWhitney(m) => m.p,
-        }
-    }
-
-    /// Its name.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Test::Wilcoxon(_) => "wilcoxon",
-            Test::MannWhitney(_) => "mann_whitney",
-        }
-    }
-
-    /// How its p-value was computed.
-    pub fn method(&self) -> PMethod {
-        match self {
-            Test::Wilcoxon(w) => w.method,
-            Test::MannWhitney(m) => m.method,
-        }
-    }
-
-    /// The smallest two-sided p-value any arrangement of its scores gives.
-    pub fn min_attainable_p(&self) -> f64 {
-        match self {
-            Test::Wilcoxon(w) => w.min_attainable_p,
-            Test::MannWhitney(m) => m.min_attainable_p,
-        }
-    }
-}
-
-/// A comparison of two solvers in one scenario.
-#[derive(Debug, Clone)]
-pub struct Pairwise {
-    /// First solver.
-    pub a: String,
-    /// Second solver.
-    pub b: String,
-    /// Ok runs with a value (every ok run, for the error) and all runs of `a`.
-    pub ok_a: (usize, usize),
-    /// Ok runs with a value and all runs of `b`.
-    pub ok_b: (usize, usize),
-    /// Median value (max error, or what [`pairwise_on`] compares) of the ok runs of `a` (`NaN`
-    /// without one).
-    pub median_a: f64,
-    /// Median value of the ok runs of `b`.
-    pub median_b: f64,
-    /// True when the runs pair up by replicate and seed.
-    pub paired: bool,
-    /// Number of pairs (0 when unpaired).
-    pub pairs: usize,
-    /// The test, when comparable.
-    pub test: Option<Test>,
-    /// Holm-adjusted p of the test.
-    pub p_holm: Option<f64>,
-    /// Hodges–Lehmann estimate of `score(a) - score(b)` (paired only; degrees).
-    pub hodges_lehmann: Option<f64>,
-    /// `A12 = P(score(a) < score(b)) + 0.5 P(tie)`, on resolved scores (when comparable).
-    pub a12: Option<f64>,
-    /// The verdict.
-    pub verdict: Verdict,
-    /// True when both have an ok run, each with a value ([`pairwise_on`]): a pair that is not is
-    /// `not_comparable` and untested.
-    pub comparable: bool,
-}
-
-impl Pairwise {
-    /// Why a `no_difference` says nothing, when it says nothing: its test's smallest attainable p
-    /// exceeds [`ALPHA`], so no arrangement of these scores could have been significant (Tarone
-    /// 1990). `None` for any other verdict or a test that could have rejected.
-    pub fn undetectable(&self) -> Option<String> {
-        let test = self.test?;
-        let least = test.min_attainable_p();
-        if self.verdict != Verdict::NoDifference || least <= ALPHA {
-            return None;
-        }
-        let least = sig(least, 3);
-        Some(match test {
-            Test::Wilcoxon(w) if w.n == 0 => {
-                format!("every pair ties: nothing to test, smallest attainable p = {least}")
-            }
-            Test::Wilcoxon(w) => format!(
-                "too few untied pairs to detect a difference: {} of {}, smallest attainable p = \
-                 {least}",
-                w.n,
-                w.n + w.zeros
-            ),
-            Test::MannWhitney(m) => format!(
-                "too few runs to detect a difference given their ties: {} and {}, smallest \
-                 attainable p = {least}",
-                m.n1, m.n2
-            ),
-        })
-    }
-
-    /// The verdict's CSV spelling, followed by [`Pairwise::undetectable`]'s reason when there is
-    /// one: `no_difference (too few untied pairs to detect a difference: 3 of 30, ...)`.
-    pub fn verdict_label(&self) -> String {
-        match self.undetectable() {
-            Some(why) => format!("{} ({why})", self.verdict.as_str()),
-            None => self.verdict.as_str().to_string(),
-        }
-    }
-}
-
 /// What an ok run is compared on: its max structural error (the score's), or another measure of
 /// its design ([`worst_case_value`]); `None` where the run has none.
 pub type Value = fn(&RunRecord) -> Option<f64>;
@@ -299,214 +161,6 @@ fn ok_count(group: &Group, value: Value) -> (usize, usize) {
 /// The values of the ok runs that have one.
 fn ok_values(runs: &[RunRecord], value: Value) -> Vec<f64> {
     runs.iter().filter(|r| is_ok(r)).filter_map(value).collect()
-}
-
-/// The runs of two groups paired by (replicate, seed), as indices `(in a, in b)`, when every run
-/// of each has exactly one partner; `None` otherwise.
-fn pairing(a: &Group, b: &Group) -> Option<Vec<(usize, usize)>> {
-    if a.runs.len() != b.runs.len() {
-        return None;
-    }
-    a.runs
-        .iter()
-        .enumerate()
-        .map(|(i, run)| {
-            let mut partners = b
-                .runs
-                .iter()
-                .enumerate()
-                .filter(|(_, o)| o.replicate == run.replicate && o.seed == run.seed);
-            let (j, _) = partners.next()?;
-            if partners.next().is_some() {
-                return None;
-            }
-            Some((i, j))
-        })
-        .collect()
-}
-
-/// Compares two groups on their scores (no correction yet; the verdict is set by [`correct`]).
-pub fn pairwise(a: &Group, b: &Group, resolution: Resolution) -> Pairwise {
-    pairwise_on(a, b, resolution, error_value)
-}
-
-/// [`pairwise`] on another value of an ok run, scored by [`score_with`] (failed runs at the
-/// penalty, as in [`pairwise`]); the medians are of the ok runs' values. Two groups are
-/// comparable when each has an ok run and every ok run of both has a value.
-pub fn pairwise_on(a: &Group, b: &Group, resolution: Resolution, value: Value) -> Pairwise {
-    let (ok_a, ok_b) = (ok_count(a, value), ok_count(b, value));
-    let scores = |g: &Group| -> Option<Vec<f64>> {
-        g.runs.iter().map(|r| score_with(r, value(r))).collect()
-    };
-    let (scores_a, scores_b) = (scores(a), scores(b));
-    let comparable = ok_a.0 > 0 && ok_b.0 > 0 && scores_a.is_some() && scores_b.is_some();
-    let pairing = pairing(a, b);
-    let mut out = Pairwise {
-        a: a.solver.clone(),
-        b: b.solver.clone(),
-        ok_a,
-        ok_b,
-        median_a: stats::median(&ok_values(&a.runs, value)),
-        median_b: stats::median(&ok_values(&b.runs, value)),
-        paired: pairing.is_some(),
-        pairs: pairing.as_ref().map_or(0, Vec::len),
-        test: None,
-        p_holm: None,
-        hodges_lehmann: None,
-        a12: None,
-        verdict: Verdict::NotComparable,
-        comparable,
-    };
-    let (true, Some(scores_a), Some(scores_b)) = (comparable, scores_a, scores_b) else {
-        return out;
-    };
-    let pooled = stats::resolve(&[scores_a.clone(), scores_b.clone()].concat(), resolution);
-    let (ra, rb) = pooled.split_at(scores_a.len());
-    out.a12 = stats::a12_lower_better(ra, rb);
-    match pairing {
-        Some(pairs) => {
-            let x: Vec<f64> = pairs.iter().map(|&(i, _)| scores_a[i]).collect();
-            let y: Vec<f64> = pairs.iter().map(|&(_, j)| scores_b[j]).collect();
-            let d = stats::resolved_differences(&x, &y, resolution);
-            out.hodges_lehmann = Some(stats::hodges_lehmann(&d) + 0.0);
-            out.test = stats::wilcoxon_of_differences(&d).map(Test::Wilcoxon);
-        }
-        None => out.test = stats::mann_whitney_u(ra, rb).map(Test::MannWhitney),
-    }
-    out
-}
-
-/// Holm-corrects the tests of a family of comparisons (the comparable ones) and sets each verdict:
-/// significant at [`ALPHA`] in the direction of the test's own estimate (Hodges–Lehmann when
-/// paired, `A12` when not); a zero estimate is no difference.
-pub fn correct(family: &mut [Pairwise]) {
-    let tested: Vec<(usize, f64)> = family
-        .iter()
-        .enumerate()
-        .filter_map(|(i, c)| c.test.map(|t| (i, t.p())))
-        .collect();
-    let adjusted = stats::holm(&tested.iter().map(|(_, p)| *p).collect::<Vec<_>>());
-    for ((i, _), p) in tested.iter().zip(adjusted) {
-        let c = &mut family[*i];
-        c.p_holm = Some(p);
-        let direction = match c.test {
-            Some(Test::Wilcoxon(_)) => -c.hodges_lehmann.unwrap_or(0.0),
-            _ => c.a12.unwrap_or(0.5) - 0.5,
-        };
-        c.verdict = if p > ALPHA || direction == 0.0 {
-            Verdict::NoDifference
-        } else if direction > 0.0 {
-            Verdict::ABetter
-        } else {
-            Verdict::BBetter
-        };
-    }
-    for c in family.iter_mut().filter(|c| c.test.is_none()) {
-        c.verdict = if c.comparable {
-            Verdict::NoDifference
-        } else {
-            Verdict::NotComparable
-        };
-    }
-}
-
-/// The rule by which a run reaches an `F` target, as the ERT table's caption and the ECDF and
-/// ERT figures state it ([`f_attempt`] applies it).
-pub const F_TARGET_RULE: &str = "a run reaches an F target when its recorded best-so-far F is at \
-     most the target, whatever its final design's status";
-
-/// The same rule, short enough for a figure's subtitle.
-pub const F_TARGET_RULE_SHORT: &str = "hit: best-so-far F <= target, whatever the final status";
-
-/// The hitting time of grid target `k` of a run, from its `anytime.csv` rows.
-pub fn f_hit(rows: &[AnytimeRecord], k: i32) -> Option<u64> {
-    let t = anytime::target(k);
-    rows.iter()
-        .find(|r| r.kind == "target" && r.target_objective == Some(t))
-        .map(|r| r.evaluations)
-}
-
-/// The attempt of a run at grid target `k` of `F`, by [`F_TARGET_RULE`]: hit at the first
-/// evaluation whose best-so-far `F` is at most `T_k` (its `anytime.csv` target row), whatever the
-/// status of the run's final design; otherwise it spent all its evaluations. The one rule of the
-/// ERT table and of the ECDF and ERT figures.
-pub fn f_attempt(run: &RunRecord, rows: &[AnytimeRecord], k: i32) -> stats::Attempt {
-    stats::Attempt {
-        hit: f_hit(rows, k),
-        evaluations: run.evaluations,
-    }
-}
-
-/// The grid index of the hardest `F` target any run of the groups hit (the least `target` row;
-/// its `T_k` is the best `F` seen rounded up to the grid), whatever the runs' statuses; `None`
-/// without a target row. The ERT table's targets and the figures' start from it.
-pub fn hardest_f_target(groups: &[Group]) -> Option<i32> {
-    groups
-        .iter()
-        .flat_map(|g| g.anytime.iter().flatten())
-        .filter(|r| r.kind == "target")
-        .filter_map(|r| r.target_objective)
-        .map(anytime::index_at_or_above)
-        .min()
-}
-
-/// The row of the best-so-far design at `budget` (the run's end once it has stopped).
-pub fn at_budget(rows: &[AnytimeRecord], budget: u64) -> Option<&AnytimeRecord> {
-    rows.iter()
-        .filter(|r| r.kind == "budget" && r.budget.is_some_and(|b| b <= budget))
-        .max_by_key(|r| r.budget)
-}
-
-/// A run's design at a fixed budget as `(ok, max_err_deg)`: at the run's end (`end`, the last
-/// column of the fixed-budget table), or at a budget it did not pass (it stopped before), its
-/// result as `runs.csv` records it (ok by [`is_ok`]; for a chain the last stage's result, for a
-/// minimax solver its preferred design); before that, the best-so-far (lowest `F`) design of
-/// `anytime.csv`'s budget row with the largest budget not above it. `None` when the run had
-/// evaluated nothing by then. The one rule of the fixed-budget table and figure.
-pub fn design_at_budget(
-    run: &RunRecord,
-    rows: &[AnytimeRecord],
-    budget: u64,
-    end: bool,
-) -> Option<(bool, f64)> {
-    if end || run.evaluations <= budget {
-        return Some((is_ok(run), run.max_err_deg));
-    }
-    let row = at_budget(rows, budget)?;
-    Some((row.status == Some(Status::Ok), row.max_err_deg?))
-}
-
-/// The budgets of the fixed-budget table and figure: [`anytime::FIXED_BUDGETS`] below the
-/// manifest's `budget`, then `budget` itself, which stands for each run's end ([`budget_cell`]).
-pub fn fixed_budgets(budget: u64) -> Vec<u64> {
-    let mut budgets: Vec<u64> = anytime::FIXED_BUDGETS
-        .iter()
-        .copied()
-        .filter(|&b| b < budget)
-        .collect();
-    budgets.push(budget);
-    budgets
-}
-
-/// The designs of a group's runs at the `j`-th of `budgets` (the last is the run's end):
-/// [`design_at_budget`] of each run, summarized.
-pub fn budget_cell(group: &Group, budgets: &[u64], j: usize) -> (BudgetCell, Vec<f64>) {
-    let end = j + 1 == budgets.len();
-    let designs: Vec<(bool, f64)> = group
-        .runs
-        .iter()
-        .zip(&group.anytime)
-        .filter_map(|(run, rows)| design_at_budget(run, rows, budgets[j], end))
-        .collect();
-    let ok: Vec<f64> = designs.iter().filter(|d| d.0).map(|d| d.1).collect();
-    (
-        BudgetCell {
-            runs: designs.len(),
-            ok: ok.len(),
-            median_err: stats::median(&ok),
-        },
-        ok,
-    )
 }
 
 impl GroupStats {
@@ -638,156 +292,6 @@ impl ScenarioSummary {
     pub fn pair(&self, a: &str, b: &str) -> Option<(&Pairwise, bool)> {
         find_pair(&self.pairs, a, b)
     }
-}
-
-/// The comparison of two solvers among `pairs` (in either order) and whether it is stored as
-/// `(a, b)`.
-pub fn find_pair<'p>(pairs: &'p [Pairwise], a: &str, b: &str) -> Option<(&'p Pairwise, bool)> {
-    pairs.iter().find_map(|p| {
-        if p.a == a && p.b == b {
-            Some((p, true))
-        } else if p.a == b && p.b == a {
-            Some((p, false))
-        } else {
-            None
-        }
-    })
-}
-
-/// The tolerance box of a report's `tol_` columns, as its folders' manifests state it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum BuiltBox {
-    /// Every folder with a `[tolerance]` table states this one.
-    Stated(Tolerance),
-    /// No folder's manifest has the table (the columns came from elsewhere).
-    Unstated,
-    /// The folders' tables differ.
-    Differing,
-}
-
-impl BuiltBox {
-    /// The box of `results`' tolerance columns; `None` when no run has `tol_worst_err_deg`.
-    pub fn of(results: &Results) -> Option<BuiltBox> {
-        if !results.runs.iter().any(|r| r.tol_worst_err_deg.is_some()) {
-            return None;
-        }
-        let boxes: Vec<Tolerance> = results.sources.iter().filter_map(|s| s.tolerance).collect();
-        Some(match boxes.split_first() {
-            None => BuiltBox::Unstated,
-            Some((first, rest)) if rest.iter().all(|t| t == first) => BuiltBox::Stated(*first),
-            Some(_) => BuiltBox::Differing,
-        })
-    }
-
-    /// The box as the headline, captions and figures name it: `±0.05 cm / ±0.1°`.
-    pub fn label(&self) -> String {
-        match self {
-            BuiltBox::Stated(t) => format!("±{} cm / ±{}°", t.length, t.angle),
-            BuiltBox::Unstated => "the box in manifest.toml".into(),
-            BuiltBox::Differing => "the boxes in the folders' manifest.toml (they differ)".into(),
-        }
-    }
-
-    /// What was done to a built linkage before it was measured, for the captions.
-    pub fn adjustment(&self) -> &'static str {
-        match self {
-            BuiltBox::Stated(t) if t.adjust == Adjust::None => "as built, not adjusted",
-            BuiltBox::Stated(_) => "after the toe adjustment",
-            _ => "after the adjustment its manifest names",
-        }
-    }
-}
-
-/// How one solver's designs hold when built, in one scenario: the `tol_` columns of its ok runs.
-#[derive(Debug, Clone)]
-pub struct BuiltStats {
-    /// Solver label.
-    pub solver: String,
-    /// Number of runs.
-    pub runs: usize,
-    /// Ok runs whose design was analysed over the box.
-    pub analysed: usize,
-    /// Its best design: the ok run first in [`run_order`], the run the report ranks best.
-    pub best: Option<RunRecord>,
-    /// Its median design: the lower median of its ok runs in [`run_order`] (of `n`, the one at
-    /// `(n - 1) / 2` from 0), so that it is one real design, not an average of two.
-    pub median: Option<RunRecord>,
-    /// Median `tol_worst_err_deg` over the analysed ok runs (`NaN` without one).
-    pub median_worst: f64,
-}
-
-impl BuiltStats {
-    /// The statistics of a group.
-    pub fn of(group: &Group, settings: &ReportSettings) -> BuiltStats {
-        let mut ok: Vec<&RunRecord> = group.runs.iter().filter(|r| is_ok(r)).collect();
-        ok.sort_by(|a, b| run_order(a, b, settings));
-        let worst = ok_values(&group.runs, worst_case_value);
-        BuiltStats {
-            solver: group.solver.clone(),
-            runs: group.runs.len(),
-            analysed: worst.len(),
-            best: ok.first().map(|r| (*r).clone()),
-            median: ok.get(ok.len().saturating_sub(1) / 2).map(|r| (*r).clone()),
-            median_worst: stats::median(&worst),
-        }
-    }
-}
-
-/// How the designs of one scenario hold when built.
-#[derive(Debug, Clone)]
-pub struct Built {
-    /// One row per solver, in the scenario's order.
-    pub groups: Vec<BuiltStats>,
-    /// Every pair compared on the worst case ([`pairwise_on`] with [`worst_case_value`]),
-    /// Holm-corrected within the scenario as a family of its own.
-    pub pairs: Vec<Pairwise>,
-    /// The most robust solver ([`most_robust`]), when one has an analysed ok run.
-    pub robust: Option<usize>,
-}
-
-impl Built {
-    /// The designs of one scenario, `best` the index of its headline's best solver.
-    fn of(
-        groups: &[Group],
-        best: Option<usize>,
-        settings: &ReportSettings,
-        resolution: Resolution,
-    ) -> Built {
-        let stats: Vec<BuiltStats> = groups.iter().map(|g| BuiltStats::of(g, settings)).collect();
-        let mut pairs = Vec::new();
-        for (i, a) in groups.iter().enumerate() {
-            for b in &groups[i + 1..] {
-                pairs.push(pairwise_on(a, b, resolution, worst_case_value));
-            }
-        }
-        correct(&mut pairs);
-        let robust = most_robust(&stats, best, resolution);
-        Built {
-            groups: stats,
-            pairs,
-            robust,
-        }
-    }
-}
-
-/// The most robust solver: the lowest median worst case over its analysed ok runs, medians in one
-/// bucket of the error resolution tying; a tie goes to the headline's `best` (the most accurate
-/// is then also the most robust), then to more analysed runs, then to the manifest's order.
-pub fn most_robust(
-    groups: &[BuiltStats],
-    best: Option<usize>,
-    resolution: Resolution,
-) -> Option<usize> {
-    let resolved = |i: usize| bucket(groups[i].median_worst, resolution.absolute);
-    (0..groups.len())
-        .filter(|&i| groups[i].analysed > 0)
-        .min_by(|&i, &j| {
-            resolved(i)
-                .total_cmp(&resolved(j))
-                .then((Some(j) == best).cmp(&(Some(i) == best)))
-                .then(groups[j].analysed.cmp(&groups[i].analysed))
-                .then(i.cmp(&j))
-        })
 }
 
 /// The best design of a configuration, re-evaluated.
