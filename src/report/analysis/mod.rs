@@ -43,8 +43,9 @@ use super::{
 use crate::experiment::anytime;
 use crate::experiment::manifest::ReportSettings;
 use crate::experiment::records::RunRecord;
-use crate::model::{Configuration, Metrics, Status, Turns};
+use crate::model::{Metrics, Status, Turns};
 
+pub use crate::report::results::Key;
 pub use built::{Built, BuiltBox, BuiltStats, most_robust};
 pub use pairwise::{Pairwise, Test, Verdict, correct, find_pair, pairwise, pairwise_on};
 pub use targets::{
@@ -55,16 +56,6 @@ pub use targets::{
 /// Multiples of the best `F` of a scenario (rounded up to the `anytime` grid) at which ERT is
 /// reported: three decades above it, two, one, and the best itself.
 pub const F_TARGET_DECADES: [i32; 4] = [3, 2, 1, 0];
-
-/// What a row of the report is about: a configuration and, for a sweep, the swept values (dotted
-/// field, value as written); empty without a sweep.
-#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
-pub struct Key {
-    /// The configuration.
-    pub configuration: Configuration,
-    /// Swept fields and their values.
-    pub sweep: Vec<(String, String)>,
-}
 
 /// The label of a scenario key: the configuration, then any swept values.
 pub fn key_label(key: &Key) -> String {
