@@ -37,15 +37,33 @@
 //!   uniform in its interval.
 //! - `sensitivity_<dimension>` `= d|eps_k|/dp_j` at `p0` after the adjustment of the extremum `k`
 //!   that gives the bound, deg per cm (per deg for an angle). Each sweep point's error is
-//!   differentiated by central differences of step [`SENSITIVITY_STEP`] at its fixed sweep
-//!   parameter (not yet by the exact tangent chain, which the toe adjustment would have to be
-//!   differentiated through).
+//!   differentiated exactly at its fixed sweep parameter ([`FirstOrder::exact`], `exact.rs`): the
+//!   tangent chain of the built linkage, the toe re-set `L = |C2* - D2(0)|` differentiated
+//!   implicitly (`dL = (C2* - D2)^T (dC2* - dD2) / L`), its effect on `delta_o` added by the chain
+//!   rule. [`FirstOrder::of`] keeps the central differences of step [`SENSITIVITY_STEP`] (the
+//!   robust refinement's model, and the tests' check of the exact one).
+//!
+//! # The cost
+//!
+//! Every built linkage is one dense sweep (`sweep.rs`: the metrics' sweep, bit for bit, with the
+//! objective's angles and Ackermann angles computed once, no allocation per point, and only what
+//! `M` and the status read; the right turn only with `turns = "both"`). The vertices, the climbs
+//! from the worst four and the Monte Carlo samples are evaluated in parallel when rayon has
+//! threads; the samples are drawn in order from the one seeded generator before they are
+//! evaluated, and every reduction (the sort of the vertices, the best climb, the worst sample)
+//! runs in a fixed order, so a report is the same bits on any number of threads.
 //!
 //! The model knows nothing of budgets: this runs after a run's budget, and its cost is the
 //! caller's to report.
 
+mod exact;
+mod sweep;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+pub use sweep::{SweepOutcome, Sweeper};
 
 use super::design::Design;
 use super::kinematics::Linkage;
@@ -207,8 +225,9 @@ fn sweep_errors(objective: &Objective, linkage: &Linkage) -> Vec<f64> {
 
 /// The first-order model of the built linkage's errors around its nominal dimensions `p0`: the
 /// signed errors `eps_k` (eq. 31) of the adjusted nominal built linkage at the dense sweep's
-/// points, left turns then right, and their gradients `d eps_k / d p_j` by central differences
-/// of step [`SENSITIVITY_STEP`] at each point's fixed sweep parameter.
+/// points, left turns then right, and their gradients `d eps_k / d p_j` at each point's fixed
+/// sweep parameter: exact ([`FirstOrder::exact`]) or by central differences of step
+/// [`SENSITIVITY_STEP`] ([`FirstOrder::of`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FirstOrder {
     /// The nominal built dimensions `p0`.
@@ -222,7 +241,8 @@ pub struct FirstOrder {
 }
 
 impl FirstOrder {
-    /// The model of design `x`: `1 + 2n` built linkages, `n` its built dimensions.
+    /// The model of design `x` by central differences: `1 + 2n` built linkages, `n` its built
+    /// dimensions (the robust refinement's).
     pub fn of(objective: &Objective, x: &Design, adjust: Adjust) -> FirstOrder {
         let p0 = nominal(objective, x);
         let errors = sweep_errors(objective, &built(objective, &p0, adjust));
@@ -247,7 +267,8 @@ impl FirstOrder {
         }
     }
 
-    /// Built linkages a model costs for a mechanism with `n` built dimensions.
+    /// Built linkages a model by central differences ([`FirstOrder::of`]) costs for a mechanism
+    /// with `n` built dimensions.
     pub fn linkages(n: usize) -> usize {
         1 + 2 * n
     }
@@ -351,7 +372,7 @@ pub fn analyse_box(
 ) -> ToleranceReport {
     let mechanism = objective.mechanism();
     // The bound and the sensitivities from the near-active extrema of the first-order model.
-    let model = FirstOrder::of(objective, x, tolerance.adjust);
+    let model = FirstOrder::exact(objective, x, tolerance.adjust);
     let p0 = model.nominal.clone();
     let widths = widths.to_vec();
     let n = p0.len();
@@ -376,74 +397,101 @@ pub fn analyse_box(
         ),
         None => (nominal_err_deg, vec![0.0; n]),
     };
-    let mut evaluations = FirstOrder::linkages(n);
-    let mut m = |p: &[f64]| {
-        evaluations += 1;
-        error_of(objective, &built(objective, p, tolerance.adjust))
+    // `M` (and the status) of the built linkage of dimensions `p`, on a sweep made once.
+    let sweeper = Sweeper::new(objective);
+    let m = |p: &[f64], status: bool| {
+        let outcome = sweeper.sweep(&built(objective, p, tolerance.adjust), status);
+        (outcome.max_abs_deg, outcome.ok)
     };
+    // The model's one built linkage.
+    let mut evaluations = 1;
 
-    // Every vertex of the box (of the dimensions it does not hold).
+    // Every vertex of the box (of the dimensions it does not hold), in parallel; the worst
+    // first, ties in the order of the vertices.
     let free: Vec<usize> = (0..n).filter(|&j| widths[j] > 0.0).collect();
-    let mut vertices: Vec<(f64, Vec<f64>)> = (0..1usize << free.len())
-        .map(|bits| {
-            let mut p = p0.clone();
-            for (k, &j) in free.iter().enumerate() {
-                p[j] += if bits >> k & 1 == 1 {
-                    widths[j]
-                } else {
-                    -widths[j]
-                };
-            }
-            (m(&p).0, p)
-        })
+    let vertex = |bits: usize| -> Vec<f64> {
+        let mut p = p0.clone();
+        for (k, &j) in free.iter().enumerate() {
+            p[j] += if bits >> k & 1 == 1 {
+                widths[j]
+            } else {
+                -widths[j]
+            };
+        }
+        p
+    };
+    let vertex_errors: Vec<f64> = (0..1usize << free.len())
+        .into_par_iter()
+        .map(|bits| m(&vertex(bits), false).0)
         .collect();
-    vertices.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let (mut worst_err_deg, mut worst_point) = vertices[0].clone();
+    evaluations += vertex_errors.len();
+    let mut order: Vec<usize> = (0..vertex_errors.len()).collect();
+    order.sort_by(|&a, &b| vertex_errors[b].total_cmp(&vertex_errors[a]));
+    let (mut worst_err_deg, mut worst_point) = (vertex_errors[order[0]], vertex(order[0]));
 
-    // A compass search inside the box from the worst few vertices: each dimension stepped up and
-    // down (clamped to the box), the step halved when no move gains.
-    for (start_err, start) in vertices.iter().take(CLIMB_STARTS) {
-        let (mut err, mut p) = (*start_err, start.clone());
-        let mut step: Vec<f64> = widths.iter().map(|w| 0.5 * w).collect();
-        for _ in 0..CLIMB_HALVINGS {
-            let mut moved = true;
-            while moved {
-                moved = false;
-                for &j in &free {
-                    for sign in [1.0, -1.0] {
-                        let mut q = p.clone();
-                        q[j] = (q[j] + sign * step[j]).clamp(p0[j] - widths[j], p0[j] + widths[j]);
-                        if q[j] == p[j] {
-                            continue;
-                        }
-                        let (e, _) = m(&q);
-                        if e > err {
-                            (err, p) = (e, q);
-                            moved = true;
+    // A compass search inside the box from the worst few vertices, each on its own (in
+    // parallel): each dimension stepped up and down (clamped to the box), the step halved when no
+    // move gains. The climbs are taken in the order of their vertices.
+    let climbs: Vec<(f64, Vec<f64>, usize)> = order
+        .iter()
+        .take(CLIMB_STARTS)
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|&start| {
+            let (mut err, mut p) = (vertex_errors[start], vertex(start));
+            let mut count = 0;
+            let mut step: Vec<f64> = widths.iter().map(|w| 0.5 * w).collect();
+            for _ in 0..CLIMB_HALVINGS {
+                let mut moved = true;
+                while moved {
+                    moved = false;
+                    for &j in &free {
+                        for sign in [1.0, -1.0] {
+                            let here = p[j];
+                            let there =
+                                (here + sign * step[j]).clamp(p0[j] - widths[j], p0[j] + widths[j]);
+                            if there == here {
+                                continue;
+                            }
+                            p[j] = there;
+                            count += 1;
+                            let (e, _) = m(&p, false);
+                            if e > err {
+                                err = e;
+                                moved = true;
+                            } else {
+                                p[j] = here;
+                            }
                         }
                     }
                 }
+                step.iter_mut().for_each(|s| *s *= 0.5);
             }
-            step.iter_mut().for_each(|s| *s *= 0.5);
-        }
+            (err, p, count)
+        })
+        .collect();
+    for (err, p, count) in climbs {
+        evaluations += count;
         if err > worst_err_deg {
             (worst_err_deg, worst_point) = (err, p);
         }
     }
 
-    // Monte Carlo, each dimension uniform in its interval.
+    // Monte Carlo, each dimension uniform in its interval: the samples drawn in order from the
+    // one seeded generator, evaluated in parallel, taken in order.
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let draws: Vec<f64> = (0..tolerance.samples * n)
+        .map(|i| p0[i % n] + widths[i % n] * rng.random_range(-1.0..=1.0))
+        .collect();
+    let outcomes: Vec<(f64, bool)> = draws.par_chunks(n.max(1)).map(|p| m(p, true)).collect();
+    evaluations += outcomes.len();
     let mut errors = Vec::with_capacity(tolerance.samples);
     let mut ok = 0usize;
     let mut search_beaten = false;
-    for _ in 0..tolerance.samples {
-        let p: Vec<f64> = (0..n)
-            .map(|j| p0[j] + widths[j] * rng.random_range(-1.0..=1.0))
-            .collect();
-        let (e, is_ok) = m(&p);
+    for (i, &(e, is_ok)) in outcomes.iter().enumerate() {
         ok += usize::from(is_ok);
         if e > worst_err_deg {
-            (worst_err_deg, worst_point) = (e, p);
+            (worst_err_deg, worst_point) = (e, draws[i * n..(i + 1) * n].to_vec());
             search_beaten = true;
         }
         errors.push(e);
