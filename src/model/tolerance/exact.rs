@@ -40,8 +40,29 @@
 //! point `d eps/dp_j = -D_j`; a right-turn point at its fixed inner angle `iota_j` (the left
 //! wheel at `lambda_j` with `delta_o(lambda_j; p) = -iota_j`) `d eps/dp_j = d lambda_j/dp_j =
 //! -D_j / (d theta/d phi)`; a right-turn point the metrics' search left at its left-wheel angle
-//! `d eps/dp_j = -delta_oA'(-delta_o) D_j` (eq. 30 differentiated). The right turn's reach is
-//! held fixed, as the sweep's linearization holds it (it moves only with a linkage that locks).
+//! `d eps/dp_j = -delta_oA'(-delta_o) D_j` (eq. 30 differentiated).
+//!
+//! # A right turn that locks
+//!
+//! Where the right turn locks, its points are at `iota_j = reach j / (n_s - 1)` and the reach
+//! moves with the linkage (src/model/sweep_error.rs's linearization holds it; the analysis's
+//! sensitivities do not): `eps_j = delta_oA(iota_j) + lambda_j` with `delta_o(lambda_j) =
+//! -iota_j` gives
+//!
+//! ```text
+//! d eps_j/dp = delta_oA'(iota_j) d iota_j/dp - (D + d iota_j/dp) / (d theta/d phi),
+//! d iota_j/dp = (j / (n_s - 1)) d reach/dp
+//! ```
+//!
+//! The reach is the right wheel's largest inner angle `-delta_o` over the march. Where it is at
+//! a marched step (a fixed left-wheel angle), `d reach = -D` there. Where it is at the lock
+//! `delta_i*`, a triangle is flat, `Q = 0` (tangent.rs's notation): along `Q(delta_i*(p), p) = 0`
+//! its height `gamma = sqrt(Q)` stays 0, so the chain there is differentiated with `gamma` and
+//! `d gamma` held at 0 (as [`triangulate_tangent`](super::super::tangent::triangulate_tangent)
+//! does where a triangle is open, [`LOCK_STEP_DEG`] past the lock), the row `g = -Q S` gives
+//! `d delta_i*/dp = -(dg/dp) / (dg/d delta_i)`, and `d reach = -(D + (d theta/d phi)
+//! d delta_i*)`; the last point, at the lock itself, has `d eps = delta_oA'(reach) d reach +
+//! d delta_i*`. Every `d/d delta_i` is `-d/d beta_L` at fixed `L`.
 //!
 //! The tangent chain has [`PARAMS`] columns; a mechanism's dimensions are seeded a few at a time
 //! (the rod and `beta_L` in every pass, the others [`PER_PASS`] at a time, the rest of the
@@ -184,14 +205,58 @@ fn rod_gradient(linkage: &Linkage, seeds: &Seeds<PARAMS>) -> [f64; PARAMS] {
     })
 }
 
+/// `d delta_o / d q` and the gradient of the assembly row that is flat, just past a lock at
+/// `lock_deg` (where that triangle's height is 0 and held so: module docs), or `None` when no row
+/// is open there.
+fn lock_gradients(
+    linkage: &Linkage,
+    seeds: &Seeds<PARAMS>,
+    lock_deg: f64,
+) -> Option<([f64; PARAMS], [f64; PARAMS])> {
+    let past = lock_deg - LOCK_STEP_DEG;
+    let (s, c) = past.to_radians().sin_cos();
+    let pose = linkage.tangent_pose(seeds, s, c);
+    let (_, row) = pose
+        .rows
+        .iter()
+        .filter(|(g, _)| *g > 0.0)
+        .max_by(|a, b| a.0.total_cmp(&b.0))?;
+    let u = pose.c2.value - linkage.right_kingpin;
+    let scale = 180.0 / PI / u.norm_squared();
+    let mut d: [f64; PARAMS] =
+        std::array::from_fn(|q| (u.x * pose.c2.grad[(1, q)] - u.y * pose.c2.grad[(0, q)]) * scale);
+    d[seeds.beta_right] -= 1.0;
+    Some((d, std::array::from_fn(|q| row[q])))
+}
+
+/// How far past a lock (degrees of the left wheel) its flat triangle is differentiated.
+const LOCK_STEP_DEG: f64 = 1e-9;
+
+/// `delta_oA'(iota)` (eq. 30 differentiated; per degree per degree), `iota` in degrees.
+fn ackermann_slope(ratio: f64, iota_deg: f64) -> f64 {
+    let (sn, cs) = iota_deg.to_radians().sin_cos();
+    1.0 / (sn * sn + (ratio * sn + cs) * (ratio * sn + cs))
+}
+
+/// `1 / v`, `v` kept at least [`MIN_SLOPE`] in magnitude.
+fn safe_inverse(v: f64) -> f64 {
+    1.0 / if v.abs() < MIN_SLOPE {
+        MIN_SLOPE.copysign(v)
+    } else {
+        v
+    }
+}
+
 /// How the error of a sweep point follows `delta_o` (module docs).
 #[derive(Debug, Clone, Copy)]
 enum Point {
-    /// A left-turn point: `-1`.
+    /// A left-turn point.
     Left,
-    /// A right-turn point at its fixed inner angle: `-1 / (d theta / d phi)`.
-    RightAtInner,
-    /// A right-turn point at its left-wheel angle: `-delta_oA'(-delta_o)`.
+    /// Right-turn point `j` at its inner angle `iota_j = reach j / (n_s - 1)` (degrees).
+    RightAtInner(usize, f64),
+    /// The right turn's last point, at the lock.
+    RightAtLock,
+    /// A right-turn point at its left-wheel angle, with `delta_oA'(-delta_o)`.
     RightAtLeft(f64),
 }
 
@@ -207,30 +272,36 @@ impl FirstOrder {
         let sweep = metrics::sweep_linkage(objective, &linkage, points);
         let max_inner = objective.vehicle().max_inner_deg;
         let ratio = objective.vehicle().track_ratio();
+        let both = settings.turns == Turns::Both;
         // The sweep's points as src/model/sweep_error.rs tells them apart.
         let mut samples: Vec<(f64, f64, Point)> = sweep
             .left
             .iter()
             .map(|p| (p.left_deg, p.error_deg, Point::Left))
             .collect();
-        if settings.turns == Turns::Both {
+        let locks = both && sweep.right_locks;
+        if both {
             let reach = sweep
                 .right
                 .iter()
                 .map(|p| p.inner_deg)
                 .fold(0.0_f64, f64::max);
             let reach = if sweep.right_locks { reach } else { max_inner };
+            let last = sweep.right.len() - 1;
             for (j, p) in sweep.right.iter().enumerate() {
                 let target = reach * j as f64 / (points - 1) as f64;
-                let kind = if (p.inner_deg - target).abs() <= 1e-9 * max_inner.max(1.0) {
-                    Point::RightAtInner
+                let kind = if j == last && sweep.right_ends_at_lock && locks {
+                    Point::RightAtLock
+                } else if (p.inner_deg - target).abs() <= 1e-9 * max_inner.max(1.0) {
+                    Point::RightAtInner(j, target)
                 } else {
-                    let (sn, cs) = (-p.right_deg.to_radians()).sin_cos();
-                    Point::RightAtLeft(1.0 / (sn * sn + (ratio * sn + cs) * (ratio * sn + cs)))
+                    Point::RightAtLeft(ackermann_slope(ratio, -p.right_deg))
                 };
                 samples.push((p.left_deg, p.error_deg, kind));
             }
         }
+        // Where a locking right turn's reach is set: its last point.
+        let reach_at = sweep.right.last().map(|p| (p.left_deg, p.inner_deg));
         let names = mechanism.built_dimensions();
         let rod = mechanism.adjustable_tie_rod().length;
         let toe = adjust == Adjust::Toe;
@@ -271,29 +342,60 @@ impl FirstOrder {
             } else {
                 [0.0; PARAMS]
             };
+            // The total derivative of a quantity with gradient `d` (the rod's length re-set).
+            let total = |d: &[f64; PARAMS], column: usize| -> f64 {
+                if toe && column == ROD {
+                    // The re-set overwrites the rod's built length.
+                    0.0
+                } else if toe {
+                    d[column] + d[ROD] * dl[column]
+                } else {
+                    d[column]
+                }
+            };
+            // d reach / d q and, at a lock, d delta_i* / d q (module docs).
+            let mut dreach = [0.0; PARAMS];
+            let mut dlock = [0.0; PARAMS];
+            if let (true, Some((reach_left, _))) = (locks, reach_at) {
+                let lock = if sweep.right_ends_at_lock {
+                    lock_gradients(&linkage, &seeds, reach_left)
+                } else {
+                    None
+                };
+                match lock {
+                    Some((d, dg)) => {
+                        let dtheta_dphi = -d[BETA_LEFT];
+                        let dg_dphi = -dg[BETA_LEFT];
+                        for &(_, c) in &read {
+                            dlock[c] = -total(&dg, c) * safe_inverse(dg_dphi);
+                            dreach[c] = -(total(&d, c) + dtheta_dphi * dlock[c]);
+                        }
+                    }
+                    None => {
+                        let d = outer_gradient(&linkage, &seeds, reach_left);
+                        for &(_, c) in &read {
+                            dreach[c] = -total(&d, c);
+                        }
+                    }
+                }
+            }
             for (k, &(left_deg, _, kind)) in samples.iter().enumerate() {
                 let d = outer_gradient(&linkage, &seeds, left_deg);
-                let factor = match kind {
-                    Point::Left => -1.0,
-                    Point::RightAtInner => {
-                        let dtheta_dphi = -d[BETA_LEFT];
-                        let safe = if dtheta_dphi.abs() < MIN_SLOPE {
-                            MIN_SLOPE.copysign(dtheta_dphi)
-                        } else {
-                            dtheta_dphi
-                        };
-                        -1.0 / safe
-                    }
-                    Point::RightAtLeft(slope) => -slope,
-                };
-                for &(j, column) in &read {
-                    gradients[j][k] = if toe && column == ROD {
-                        // The re-set overwrites the rod's built length.
-                        0.0
-                    } else if toe {
-                        factor * (d[column] + d[ROD] * dl[column])
-                    } else {
-                        factor * d[column]
+                for &(j, c) in &read {
+                    gradients[j][k] = match kind {
+                        _ if toe && c == ROD => 0.0,
+                        Point::Left => -total(&d, c),
+                        Point::RightAtInner(i, iota) => {
+                            // iota_j = reach j / (n_s - 1) moves with a locking reach.
+                            let diota = dreach[c] * i as f64 / (points - 1) as f64;
+                            ackermann_slope(ratio, iota) * diota
+                                - (total(&d, c) + diota) * safe_inverse(-d[BETA_LEFT])
+                        }
+                        Point::RightAtLock => {
+                            let iota = reach_at.map_or(0.0, |r| r.1);
+                            ackermann_slope(ratio, iota) * dreach[c] + dlock[c]
+                        }
+                        Point::RightAtLeft(slope) => -slope * total(&d, c),
                     };
                 }
             }
