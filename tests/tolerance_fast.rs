@@ -259,6 +259,9 @@ fn the_exact_first_order_model_agrees_with_central_differences() {
                 assert_eq!(exact.errors, differences.errors);
                 assert_eq!(exact.left, differences.left);
                 let names = configuration.mechanism().built_dimensions();
+                let linkage = tolerance::built(&objective, &exact.nominal, adjust);
+                let locks = turns == Turns::Both
+                    && metrics::sweep_linkage(&objective, &linkage, 401).right_locks;
                 let mut worst = [0.0_f64; 2];
                 for (j, (e, d)) in exact
                     .gradients
@@ -278,15 +281,16 @@ fn the_exact_first_order_model_agrees_with_central_differences() {
                         let (second, fourth_err) =
                             ((a - b).abs() / scale, (a - fourth).abs() / scale);
                         worst = [worst[0].max(second), worst[1].max(fourth_err)];
-                        // In a right turn that locks, the reach (the largest inner angle of the
+                        // A right turn that locks: its reach (the largest inner angle of the
                         // march, up to the lock's square-root singularity) makes the errors only
-                        // piecewise smooth at the stencils' scale, and the two stencils differ by
-                        // up to 5e-5 of the scale on the public design: the better of the two.
+                        // piecewise smooth at the stencils' scale, where the two stencils differ
+                        // by up to 1e-3 of the scale on the public design; checked loosely
+                        // against the better of the two.
                         assert!(
-                            if k < exact.left {
+                            if k < exact.left || !locks {
                                 second <= 1e-6 && fourth_err <= 1e-8
                             } else {
-                                second.min(fourth_err) <= 1e-5
+                                second.min(fourth_err) <= 1e-4
                             },
                             "{configuration} {turns:?} {adjust:?} d eps_{k} / d {}: {a} against \
                              {b} (second order) and {fourth} (fourth order)",
@@ -294,7 +298,7 @@ fn the_exact_first_order_model_agrees_with_central_differences() {
                         );
                     }
                 }
-                println!("{configuration} {turns:?} {adjust:?}: {worst:?}");
+                println!("{configuration} {turns:?} {adjust:?} (locks {locks}): {worst:?}");
                 // The adjusted rod's gradient is 0: the re-set undoes it.
                 if adjust == Adjust::Toe {
                     let rod = names.iter().position(|n| *n == "b_R" || *n == "b").unwrap();

@@ -177,7 +177,9 @@ impl Sweeper {
                     let (sa, ca) = self.left_ackermann_sin_cos[j];
                     let sin_error = sa * c[l] - ca * s[l];
                     let cos_error = ca * c[l] + sa * s[l];
-                    if j == 0 || !(cos_error > 0.5) || !sin_error.is_finite() {
+                    // (A NaN is not near.)
+                    let near = cos_error > 0.5 && sin_error.is_finite();
+                    if j == 0 || !near {
                         let (error, right_deg) = self.left_error(j, s[l], c[l]);
                         if j == 0 {
                             straight_outer = right_deg;
