@@ -73,7 +73,8 @@ use std::f64::consts::PI;
 
 use nalgebra::{SMatrix, Vector2};
 
-use super::super::kinematics::{Length, Linkage};
+use super::super::kinematics::Length;
+use super::super::mechanism::Linkage;
 use super::super::metrics;
 use super::super::objective::{Objective, Turns};
 use super::super::tangent::{PARAMS, Seeds};

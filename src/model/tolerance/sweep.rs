@@ -29,7 +29,9 @@
 //! `tests/tolerance_fast.rs` holds the result to [`metrics::sweep_linkage`]'s, bit for bit, on
 //! random built linkages of every mechanism.
 
-use super::super::kinematics::{LANES, Linkage, Pose, Poses, wrap_deg};
+use super::super::kinematics::{LANES, Poses, wrap_deg};
+use super::super::linkage::Pose;
+use super::super::mechanism::Linkage;
 use super::super::metrics::{FLOOR_TOLERANCE_DEG, RIGHT_TURN_LIMIT_DEG};
 use super::super::objective::{Objective, Turns};
 use super::super::vehicle::Vehicle;
