@@ -1,5 +1,6 @@
 //! The tolerance analysis's fast paths against plain ones: its allocation-free sweep against the
-//! metrics' sweep, bit for bit, on random built linkages of every mechanism; the whole analysis
+//! metrics' sweep, bit for bit, on random built linkages of every mechanism (`M`, the status, and
+//! every right-turn point the lane root search finds); the whole analysis
 //! against a serial reference written as the analysis was first written (every built linkage by
 //! `metrics::sweep_linkage`); its exact first-order model against central differences; and its
 //! independence of the thread count.
@@ -57,6 +58,7 @@ fn random_point(rng: &mut ChaCha8Rng, p0: &[f64], widths: &[f64], scale: f64) ->
 fn the_fast_sweep_is_the_metrics_sweep_bit_for_bit() {
     let mut rng = rng(28);
     let mut statuses = [0usize; 2];
+    let mut right_points = 0;
     for (configuration, x) in designs() {
         for turns in [Turns::Left, Turns::Both] {
             // A floor some built linkages break, and none.
@@ -84,6 +86,23 @@ fn the_fast_sweep_is_the_metrics_sweep_bit_for_bit() {
                                 m.to_bits()
                             );
                             statuses[usize::from(ok)] += 1;
+                            // The right turn point by point (the lane root search).
+                            if turns == Turns::Both {
+                                let points = objective.settings().sweep_points;
+                                let metrics_right: Vec<(u64, u64)> =
+                                    metrics::sweep_linkage(&objective, &linkage, points)
+                                        .right
+                                        .iter()
+                                        .map(|p| (p.left_deg.to_bits(), p.error_deg.to_bits()))
+                                        .collect();
+                                let fast_right: Vec<(u64, u64)> = sweeper
+                                    .right_turn(&linkage)
+                                    .iter()
+                                    .map(|&(left, error)| (left.to_bits(), error.to_bits()))
+                                    .collect();
+                                assert_eq!(fast_right, metrics_right, "{configuration} at {p:?}");
+                                right_points += fast_right.len();
+                            }
                         }
                     }
                 }
@@ -92,6 +111,7 @@ fn the_fast_sweep_is_the_metrics_sweep_bit_for_bit() {
     }
     // Both statuses were met.
     assert!(statuses[0] > 10 && statuses[1] > 10, "{statuses:?}");
+    assert!(right_points > 10_000, "{right_points}");
 }
 
 /// The analysis as it was first written: serial, every built linkage swept by the metrics, each

@@ -11,9 +11,13 @@
 //! variant of regula falsi on the marched bracket, `eps_j = wrap(delta_oA(-delta_o) + delta_i)`.
 //! Everything that depends only on the objective (the sines and cosines of the left turn's and
 //! the march's angles, the Ackermann angles of eq. 30 at the left turn's points) is computed once
-//! per analysis, not per linkage; the left turn is solved [`LANES`] poses at a time (the same
-//! arithmetic lane by lane as one at a time), the march's samples live in a fixed array, and the
-//! transmission angles, which only the status with a floor reads, are formed only then.
+//! per analysis, not per linkage; the left turn and the march are solved [`LANES`] poses at a time
+//! (the same arithmetic lane by lane as one at a time), the march's samples live in a fixed array,
+//! and the transmission angles, which only the status with a floor reads, are formed only then.
+//! The right turn's root searches are independent once their brackets are found (in order, as the
+//! metrics find them): they run [`LANES`] side by side through the lane chain, each lane taking
+//! exactly the scalar search's steps (the same regula-falsi point, pose and stopping rule; a lane
+//! whose search ends takes the next point's), so every root is the metrics' to the bit.
 //!
 //! `M` needs the exact `eps` only where it is largest. The left turn's `delta_o` is read as
 //! `(sin delta_o, cos delta_o)` (eq. 10 without an angle, [`Linkage::outer_sin_cos_lanes`]), so
@@ -61,8 +65,11 @@ pub struct Sweeper {
     left_ackermann: Vec<f64>,
     /// `(sin, cos)` of those `delta_oA`.
     left_ackermann_sin_cos: Vec<(f64, f64)>,
-    /// `(sin, cos)` of the march's left-wheel angles `-k 0.25` deg, `k = 0..=360`.
-    march: Vec<(f64, f64)>,
+    /// Sines of the march's left-wheel angles `-k 0.25` deg, `k = 0..=360`, in chunks of
+    /// [`LANES`] (the tail padded with the last).
+    march_sin: Vec<[f64; LANES]>,
+    /// Their cosines.
+    march_cos: Vec<[f64; LANES]>,
 }
 
 /// What a sweep found: `M` and, when asked for, the status.
@@ -89,6 +96,12 @@ thread_local! {
     /// The left turn's points not swept exactly at once: `(|sin eps|, j, sin delta_o, cos delta_o)`.
     static SCRATCH: std::cell::RefCell<Vec<(f64, usize, f64, f64)>> =
         const { std::cell::RefCell::new(Vec::new()) };
+}
+
+thread_local! {
+    /// The right turn's points `(delta_i, delta_o)` and its root searches by point.
+    static RIGHT: std::cell::RefCell<(Vec<(f64, f64)>, Vec<(usize, Search)>)> =
+        const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
 }
 
 /// The right-turn march (the metrics' `RightTurn`), its samples in a fixed array.
@@ -126,12 +139,19 @@ impl Sweeper {
             }
         }
         // Straight ahead the metrics solve at `0.0`, not at `-0.0` (whose sine is `-0.0`).
-        let march = (0..=MARCH_STEPS)
-            .map(|k| match k {
+        let march_chunks = (MARCH_STEPS + 1).div_ceil(LANES);
+        let mut march_sin = vec![[0.0; LANES]; march_chunks];
+        let mut march_cos = vec![[0.0; LANES]; march_chunks];
+        for i in 0..march_chunks * LANES {
+            let (s, c) = match i.min(MARCH_STEPS) {
                 0 => 0.0_f64.to_radians().sin_cos(),
                 k => (-(k as f64) * RIGHT_TURN_STEP_DEG).to_radians().sin_cos(),
-            })
-            .collect();
+            };
+            (
+                march_sin[i / LANES][i % LANES],
+                march_cos[i / LANES][i % LANES],
+            ) = (s, c);
+        }
         let left_ackermann_sin_cos = left_ackermann
             .iter()
             .map(|a: &f64| a.to_radians().sin_cos())
@@ -146,7 +166,8 @@ impl Sweeper {
             left_sin,
             left_cos,
             left_ackermann,
-            march,
+            march_sin,
+            march_cos,
         }
     }
 
@@ -204,25 +225,21 @@ impl Sweeper {
         let mut right_min = 90.0_f64;
         if self.both {
             let march = self.march(linkage);
-            let reach = march.reach_deg.clamp(0.0, self.max_inner);
             let lock_left = march.samples[march.len - 1].0;
-            let mut from = 0;
             // The least transmission angle before the last point, and at it.
             let mut last_min = 90.0_f64;
             let mut last_left = f64::NAN;
-            for j in 0..self.points {
-                let inner_deg = reach * j as f64 / (self.points - 1) as f64;
-                let (left_deg, right_deg) =
-                    self.left_for_inner(&march, linkage, inner_deg, &mut from);
-                let ackermann = ackermann_deg(&self.vehicle, -right_deg);
-                let error = finite_angle(wrap_deg(ackermann - (-left_deg)));
-                max_abs = max_abs.max(error.abs());
-                if floor.is_some() {
-                    right_min = right_min.min(last_min);
-                    last_min = min_transmission(linkage, &pose_at(linkage, left_deg).0);
-                    last_left = left_deg;
+            RIGHT.with_borrow_mut(|(roots, searches)| {
+                self.right_roots(&march, linkage, roots, searches);
+                for &(left_deg, right_deg) in roots.iter() {
+                    max_abs = max_abs.max(right_error(&self.vehicle, left_deg, right_deg).abs());
+                    if floor.is_some() {
+                        right_min = right_min.min(last_min);
+                        last_min = min_transmission(linkage, &pose_at(linkage, left_deg).0);
+                        last_left = left_deg;
+                    }
                 }
-            }
+            });
             // The reachable part: all but a final lock pose (`Sweep::right_reachable`).
             if floor.is_some() && !(march.ends_at_lock && last_left == lock_left && self.points > 1)
             {
@@ -257,17 +274,36 @@ impl Sweeper {
         )
     }
 
-    /// The pose and `delta_o` at march step `k`.
+    /// Whether the poses of the march's chunk `index` close, and their `(sin, cos)` of
+    /// `delta_o`: [`LANES`] steps solved at once, each lane as [`pose_at`] solves it.
     #[inline(always)]
-    fn march_pose(&self, linkage: &Linkage, k: usize) -> (Pose, f64) {
-        let (s, c) = self.march[k];
-        let pose = linkage.pose(s, c);
-        (pose, finite_angle(linkage.outer_deg(&pose)))
+    fn march_chunk(&self, linkage: &Linkage, index: usize) -> MarchChunk {
+        let poses = linkage.poses(&self.march_sin[index], &self.march_cos[index]);
+        let (sin, cos) = linkage.outer_sin_cos_lanes(&poses.c2x, &poses.c2y);
+        MarchChunk {
+            index,
+            closes: std::array::from_fn(|l| poses.g.iter().all(|g| g[l] <= 0.0)),
+            sin,
+            cos,
+        }
+    }
+
+    /// Whether the pose at march step `k` closes, and its `delta_o` (degrees, as [`pose_at`]
+    /// reads it), from the chunk holding `k` (solved when `chunk` holds another).
+    #[inline(always)]
+    fn march_pose(&self, linkage: &Linkage, chunk: &mut MarchChunk, k: usize) -> (bool, f64) {
+        if chunk.index != k / LANES {
+            *chunk = self.march_chunk(linkage, k / LANES);
+        }
+        let l = k % LANES;
+        let outer = finite_angle(wrap_deg(chunk.sin[l].atan2(chunk.cos[l]).to_degrees()));
+        (chunk.closes[l], outer)
     }
 
     /// The metrics' `RightTurn::march`.
     fn march(&self, linkage: &Linkage) -> March {
-        let (straight, straight_outer) = self.march_pose(linkage, 0);
+        let mut chunk = self.march_chunk(linkage, 0);
+        let (straight_closes, straight_outer) = self.march_pose(linkage, &mut chunk, 0);
         let mut march = March {
             samples: [(0.0, 0.0); MARCH_STEPS + 1],
             outer: [0.0; MARCH_STEPS + 1],
@@ -278,13 +314,13 @@ impl Sweeper {
         march.samples[0] = (0.0, -straight_outer);
         march.outer[0] = straight_outer;
         let mut locks = true;
-        if straight.closes() {
+        if straight_closes {
             for k in 1..=MARCH_STEPS {
                 let (previous_left, previous_inner) = march.samples[march.len - 1];
                 let left = -(k as f64) * RIGHT_TURN_STEP_DEG;
-                let (pose, outer) = self.march_pose(linkage, k);
+                let (closes, outer) = self.march_pose(linkage, &mut chunk, k);
                 let follow = |outer: f64| previous_inner - wrap_deg(outer + previous_inner);
-                if !pose.closes() {
+                if !closes {
                     let (mut closed, mut open) = (previous_left, left);
                     for _ in 0..BISECTION_STEPS {
                         let mid = 0.5 * (closed + open);
@@ -332,56 +368,186 @@ impl Sweeper {
         march
     }
 
-    /// The metrics' `RightTurn::left_for_inner`, with `delta_o` there (degrees; where the root
-    /// search evaluated it last, or the march did, not solved again).
-    fn left_for_inner(
+    /// The right turn's points `(delta_i, delta_o)` (degrees) into `roots`: the metrics'
+    /// `RightTurn::left_for_inner` at each `iota_j`, with `delta_o` where the root search evaluated
+    /// it last (or the march did), not solved again. The brackets are found in order (as the
+    /// metrics advance theirs); the root searches, independent of one another, then run
+    /// [`LANES`] at a time through the mechanism's lane chain, a lane taking the next search as
+    /// soon as its own ends. Each lane's steps are the scalar search's, value for value: the
+    /// same regula-falsi point, the same pose, the same stopping rule.
+    fn right_roots(
         &self,
         march: &March,
         linkage: &Linkage,
-        target: f64,
-        from: &mut usize,
-    ) -> (f64, f64) {
-        let samples = &march.samples[..march.len];
+        roots: &mut Vec<(f64, f64)>,
+        searches: &mut Vec<(usize, Search)>,
+    ) {
+        roots.clear();
+        searches.clear();
+        let reach = march.reach_deg.clamp(0.0, self.max_inner);
+        let mut from = 0;
+        for j in 0..self.points {
+            let target = reach * j as f64 / (self.points - 1) as f64;
+            match march.bracket(target, &mut from) {
+                Ok(root) => roots.push(root),
+                Err(search) => {
+                    roots.push((f64::NAN, f64::NAN));
+                    searches.push((j, search));
+                }
+            }
+        }
+        let mut lanes: [Option<(usize, Search)>; LANES] = [None; LANES];
+        let mut next = 0;
+        loop {
+            for lane in lanes.iter_mut().filter(|lane| lane.is_none()) {
+                if let Some(&search) = searches.get(next) {
+                    *lane = Some(search);
+                    next += 1;
+                }
+            }
+            if lanes.iter().all(Option::is_none) {
+                break;
+            }
+            let mut x = [0.0; LANES];
+            let mut sin = [0.0; LANES];
+            let mut cos = [1.0; LANES];
+            for l in 0..LANES {
+                if let Some((_, search)) = &lanes[l] {
+                    x[l] = search.point();
+                    (sin[l], cos[l]) = x[l].to_radians().sin_cos();
+                }
+            }
+            let poses = linkage.poses(&sin, &cos);
+            let (s, c) = linkage.outer_sin_cos_lanes(&poses.c2x, &poses.c2y);
+            for l in 0..LANES {
+                let Some((j, search)) = &mut lanes[l] else {
+                    continue;
+                };
+                let outer = finite_angle(wrap_deg(s[l].atan2(c[l]).to_degrees()));
+                if search.step(x[l], outer) {
+                    roots[*j] = (x[l], outer);
+                    lanes[l] = None;
+                } else if search.steps == BISECTION_STEPS {
+                    let x = search.point();
+                    roots[*j] = (x, pose_at(linkage, x).1);
+                    lanes[l] = None;
+                }
+            }
+        }
+    }
+
+    /// The right turn's points `(delta_i, eps)` (degrees) of `linkage`, as [`Sweeper::sweep`]
+    /// finds them (empty with `turns = "left"`); for tests against the metrics' sweep.
+    pub fn right_turn(&self, linkage: &Linkage) -> Vec<(f64, f64)> {
+        if !self.both {
+            return Vec::new();
+        }
+        let march = self.march(linkage);
+        let (mut roots, mut searches) = (Vec::new(), Vec::new());
+        self.right_roots(&march, linkage, &mut roots, &mut searches);
+        roots
+            .iter()
+            .map(|&(left_deg, right_deg)| {
+                (left_deg, right_error(&self.vehicle, left_deg, right_deg))
+            })
+            .collect()
+    }
+}
+
+impl March {
+    /// The start of the metrics' `RightTurn::left_for_inner` for the inner angle `target`: the
+    /// marched step that brackets it (searched from `*from`, which is advanced), and either the
+    /// point itself where no search is needed or the search on that step.
+    fn bracket(&self, target: f64, from: &mut usize) -> Result<(f64, f64), Search> {
+        let samples = &self.samples[..self.len];
         while *from + 1 < samples.len() && samples[*from + 1].1 < target {
             *from += 1;
         }
         let (x0, y0) = samples[*from];
         if y0 >= target || *from + 1 == samples.len() {
-            return (x0, march.outer[*from]);
+            return Ok((x0, self.outer[*from]));
         }
         let (x1, y1) = samples[*from + 1];
         if y1 == target {
-            return (x1, march.outer[*from + 1]);
+            return Ok((x1, self.outer[*from + 1]));
         }
-        let reference = y0;
-        let (mut lo, mut flo, mut hi, mut fhi) = (x0, y0 - target, x1, y1 - target);
-        let mut side = 0;
-        for _ in 0..BISECTION_STEPS {
-            let x = (lo * fhi - hi * flo) / (fhi - flo);
-            let outer = pose_at(linkage, x).1;
-            let fx = reference - wrap_deg(outer + reference) - target;
-            if fx == 0.0 || (hi - lo).abs() < 1e-13 {
-                return (x, outer);
-            }
-            if (fx < 0.0) == (flo < 0.0) {
-                lo = x;
-                flo = fx;
-                if side == -1 {
-                    fhi *= 0.5;
-                }
-                side = -1;
-            } else {
-                hi = x;
-                fhi = fx;
-                if side == 1 {
-                    flo *= 0.5;
-                }
-                side = 1;
-            }
-        }
-        let x = (lo * fhi - hi * flo) / (fhi - flo);
-        (x, pose_at(linkage, x).1)
+        Err(Search {
+            lo: x0,
+            flo: y0 - target,
+            hi: x1,
+            fhi: y1 - target,
+            side: 0,
+            reference: y0,
+            target,
+            steps: 0,
+        })
     }
+}
+
+/// One right-turn root search (the Illinois variant of regula falsi of the metrics'
+/// `RightTurn::left_for_inner`) between its steps.
+#[derive(Debug, Clone, Copy)]
+struct Search {
+    lo: f64,
+    flo: f64,
+    hi: f64,
+    fhi: f64,
+    side: i8,
+    /// The inner angle at the start of the bracket, which the wrap follows.
+    reference: f64,
+    target: f64,
+    /// Steps taken (the scalar loop's counter).
+    steps: usize,
+}
+
+impl Search {
+    /// The regula-falsi point of the bracket.
+    #[inline(always)]
+    fn point(&self) -> f64 {
+        (self.lo * self.fhi - self.hi * self.flo) / (self.fhi - self.flo)
+    }
+
+    /// One step at the point `x` (from [`Search::point`]) with `delta_o` there: true when the
+    /// search ends at `x`, else the bracket narrowed.
+    #[inline(always)]
+    fn step(&mut self, x: f64, outer: f64) -> bool {
+        let fx = self.reference - wrap_deg(outer + self.reference) - self.target;
+        if fx == 0.0 || (self.hi - self.lo).abs() < 1e-13 {
+            return true;
+        }
+        if (fx < 0.0) == (self.flo < 0.0) {
+            self.lo = x;
+            self.flo = fx;
+            if self.side == -1 {
+                self.fhi *= 0.5;
+            }
+            self.side = -1;
+        } else {
+            self.hi = x;
+            self.fhi = fx;
+            if self.side == 1 {
+                self.flo *= 0.5;
+            }
+            self.side = 1;
+        }
+        self.steps += 1;
+        false
+    }
+}
+
+/// The poses of one chunk of the march (see [`Sweeper::march_chunk`]).
+struct MarchChunk {
+    index: usize,
+    closes: [bool; LANES],
+    sin: [f64; LANES],
+    cos: [f64; LANES],
+}
+
+/// A right-turn point's `eps = wrap(delta_oA(-delta_o) + delta_i)` (degrees), as the metrics form it.
+#[inline(always)]
+fn right_error(vehicle: &Vehicle, left_deg: f64, right_deg: f64) -> f64 {
+    let ackermann = ackermann_deg(vehicle, -right_deg);
+    finite_angle(wrap_deg(ackermann - (-left_deg)))
 }
 
 /// Ackermann outer angle (degrees) for an inner angle (degrees), eq. 30.
