@@ -81,6 +81,28 @@ pub struct SweepOutcome {
     pub ok: bool,
 }
 
+/// [`wrap_deg`] to the bit without its `fmod` for the angles a sweep meets: with `a = angle + 180`
+/// in `[0, 360)` the remainder `a mod 360` is `a` itself, in `[360, 720)` it is `a - 360`, which
+/// the subtraction forms exactly (Sterbenz's lemma; `fmod` is exact too); anything else (a NaN
+/// too) goes to [`wrap_deg`].
+#[inline(always)]
+fn wrap(angle: f64) -> f64 {
+    let a = angle + 180.0;
+    let r = if (0.0..360.0).contains(&a) {
+        a
+    } else if (360.0..720.0).contains(&a) {
+        a - 360.0
+    } else {
+        return wrap_deg(angle);
+    };
+    let wrapped = r - 180.0;
+    if wrapped <= -180.0 {
+        wrapped + 360.0
+    } else {
+        wrapped
+    }
+}
+
 /// A non-finite angle reads as 180 (the metrics' rule).
 #[inline(always)]
 fn finite_angle(angle: f64) -> f64 {
@@ -267,9 +289,9 @@ impl Sweeper {
     /// as the metrics form them.
     #[inline(always)]
     fn left_error(&self, j: usize, s: f64, c: f64) -> (f64, f64) {
-        let right_deg = finite_angle(wrap_deg(s.atan2(c).to_degrees()));
+        let right_deg = finite_angle(wrap(s.atan2(c).to_degrees()));
         (
-            finite_angle(wrap_deg(self.left_ackermann[j] - right_deg)),
+            finite_angle(wrap(self.left_ackermann[j] - right_deg)),
             right_deg,
         )
     }
@@ -296,7 +318,7 @@ impl Sweeper {
             *chunk = self.march_chunk(linkage, k / LANES);
         }
         let l = k % LANES;
-        let outer = finite_angle(wrap_deg(chunk.sin[l].atan2(chunk.cos[l]).to_degrees()));
+        let outer = finite_angle(wrap(chunk.sin[l].atan2(chunk.cos[l]).to_degrees()));
         (chunk.closes[l], outer)
     }
 
@@ -319,7 +341,7 @@ impl Sweeper {
                 let (previous_left, previous_inner) = march.samples[march.len - 1];
                 let left = -(k as f64) * RIGHT_TURN_STEP_DEG;
                 let (closes, outer) = self.march_pose(linkage, &mut chunk, k);
-                let follow = |outer: f64| previous_inner - wrap_deg(outer + previous_inner);
+                let follow = |outer: f64| previous_inner - wrap(outer + previous_inner);
                 if !closes {
                     let (mut closed, mut open) = (previous_left, left);
                     for _ in 0..BISECTION_STEPS {
@@ -423,7 +445,7 @@ impl Sweeper {
                 let Some((j, search)) = &mut lanes[l] else {
                     continue;
                 };
-                let outer = finite_angle(wrap_deg(s[l].atan2(c[l]).to_degrees()));
+                let outer = finite_angle(wrap(s[l].atan2(c[l]).to_degrees()));
                 if search.step(x[l], outer) {
                     roots[*j] = (x[l], outer);
                     lanes[l] = None;
@@ -511,7 +533,7 @@ impl Search {
     /// search ends at `x`, else the bracket narrowed.
     #[inline(always)]
     fn step(&mut self, x: f64, outer: f64) -> bool {
-        let fx = self.reference - wrap_deg(outer + self.reference) - self.target;
+        let fx = self.reference - wrap(outer + self.reference) - self.target;
         if fx == 0.0 || (self.hi - self.lo).abs() < 1e-13 {
             return true;
         }
@@ -547,7 +569,7 @@ struct MarchChunk {
 #[inline(always)]
 fn right_error(vehicle: &Vehicle, left_deg: f64, right_deg: f64) -> f64 {
     let ackermann = ackermann_deg(vehicle, -right_deg);
-    finite_angle(wrap_deg(ackermann - (-left_deg)))
+    finite_angle(wrap(ackermann - (-left_deg)))
 }
 
 /// Ackermann outer angle (degrees) for an inner angle (degrees), eq. 30.
