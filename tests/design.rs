@@ -25,6 +25,8 @@ fn design(dir: &std::path::Path, out: &str, track: &str, wheelbase: &str) -> Str
             "2",
             "--budget",
             "3000",
+            "--tolerance",
+            "none",
             "--threads",
             "2",
             "--out",
@@ -85,6 +87,45 @@ fn a_vehicle_twice_and_half_the_papers_gets_a_sheet_that_its_manifest_reproduces
 }
 
 #[test]
+fn the_sheet_says_how_the_design_holds_when_built() {
+    let dir = tempfile::tempdir().unwrap();
+    ok(steerbench(
+        dir.path(),
+        &[
+            "design",
+            "--track",
+            "1.5m",
+            "--kingpin-offset",
+            "5cm",
+            "--wheelbase",
+            "2.6m",
+            "--mechanism",
+            "four_bar",
+            "--seeds",
+            "1",
+            "--budget",
+            "2000",
+            "--threads",
+            "2",
+        ],
+    ));
+    let sheet = fs::read_to_string(dir.path().join("design/design.md")).unwrap();
+    for row in [
+        "| worst case found |",
+        "| first-order bound |",
+        "| 95th percentile |",
+    ] {
+        assert!(sheet.contains(row), "{row} in {sheet}");
+    }
+    assert!(sheet.contains("Most sensitive to: `"), "{sheet}");
+    // The kingpins stand 150 - 2 x 5 cm apart.
+    let m =
+        steerbench::experiment::manifest::load(&dir.path().join("design/manifest.toml")).unwrap();
+    assert_eq!(m.vehicle.track, 140.0);
+    assert_eq!(m.tolerance.map(|t| (t.length, t.angle)), Some((0.05, 0.1)));
+}
+
+#[test]
 fn bad_design_requests_are_refused_with_nothing_written() {
     let dir = tempfile::tempdir().unwrap();
     for (args, says) in [
@@ -115,6 +156,17 @@ fn bad_design_requests_are_refused_with_nothing_written() {
                 "75cm",
             ],
             "--kingpin-offset",
+        ),
+        (
+            vec![
+                "--track",
+                "1.5m",
+                "--wheelbase",
+                "2.6m",
+                "--tolerance",
+                "0.05",
+            ],
+            "--tolerance",
         ),
     ] {
         let mut all = vec!["design", "--out", "d"];

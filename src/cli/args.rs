@@ -83,6 +83,11 @@ pub(super) enum Command {
         /// The largest inner (left) wheel angle (degrees).
         #[arg(long, default_value_t = 40.0)]
         max_inner: f64,
+        /// The tolerance box every design is analysed over as built, `LENGTH,ANGLE` (cm and
+        /// degrees: each built length and pivot coordinate within LENGTH, each arm angle within
+        /// ANGLE, docs/tolerance.md), or `none`.
+        #[arg(long, default_value = "0.05,0.1")]
+        tolerance: String,
         /// Seeds per configuration.
         #[arg(long, default_value_t = 5)]
         seeds: u64,

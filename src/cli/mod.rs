@@ -140,6 +140,7 @@ where
             floor,
             alignment,
             max_inner,
+            tolerance,
             seeds,
             budget,
             out,
@@ -148,7 +149,7 @@ where
         }) => design(
             (&wheelbase, (&track, kingpin_offset.as_deref()), max_inner),
             mechanism.as_deref(),
-            (floor, &alignment),
+            (floor, &alignment, &tolerance),
             (seeds, budget),
             &out,
             threads,
@@ -192,7 +193,7 @@ where
 fn design(
     (wheelbase, (track, kingpin_offset), max_inner): (&str, (&str, Option<&str>), f64),
     mechanisms: Option<&str>,
-    (floor, alignment): (f64, &str),
+    (floor, alignment, tolerance): (f64, &str, &str),
     (seeds, budget): (u64, u64),
     out: &Path,
     threads: Option<usize>,
@@ -233,6 +234,24 @@ fn design(
             "--floor: {floor} must lie in [0, 90) degrees"
         )));
     }
+    let tolerance = match tolerance {
+        "none" => None,
+        text => {
+            let values: Vec<f64> = text
+                .split(',')
+                .map(|v| v.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .ok()
+                .filter(|v: &Vec<f64>| v.len() == 2 && v.iter().all(|x| x.is_finite() && *x >= 0.0))
+                .ok_or_else(|| {
+                    Failure::input(format!(
+                        "--tolerance: {text:?} is not LENGTH,ANGLE (two non-negative numbers, cm \
+                         and degrees) or none"
+                    ))
+                })?;
+            Some((values[0], values[1]))
+        }
+    };
     if seeds == 0 || budget == 0 {
         return Err(Failure::input("--seeds and --budget: at least 1"));
     }
@@ -247,6 +266,7 @@ fn design(
         mechanisms,
         floor_deg: (floor > 0.0).then_some(floor),
         alignment: Alignment::parse(alignment).expect("clap checks the spelling"),
+        tolerance,
         seeds,
         budget,
     };

@@ -68,6 +68,9 @@ pub struct DesignRequest {
     pub floor_deg: Option<f64>,
     /// How the linkage is assembled.
     pub alignment: Alignment,
+    /// The tolerance box every design is analysed over as built (length in cm, angle in
+    /// degrees; docs/tolerance.md), with the toe re-set at assembly; `None` for no analysis.
+    pub tolerance: Option<(f64, f64)>,
     /// Seeds per configuration (the manifest's replicates).
     pub seeds: u64,
     /// Evaluations per run.
@@ -95,6 +98,13 @@ pub fn manifest_text(request: &DesignRequest) -> String {
     let floor = request
         .floor_deg
         .map_or(String::new(), |f| format!("min_transmission_deg = {f:?}\n"));
+    let tolerance = request.tolerance.map_or(String::new(), |(length, angle)| {
+        format!(
+            "\n# Every design analysed as built (docs/tolerance.md): each built length within \
+             {length} cm, each arm angle within {angle} deg, the adjustable tie rod re-set.\n\
+             [tolerance]\nlength = {length:?}\nangle = {angle:?}\nadjust = \"toe\"\n"
+        )
+    });
     let offset = request.kingpin_offset_cm;
     let track_words = if offset > 0.0 {
         format!(
@@ -112,7 +122,7 @@ pub fn manifest_text(request: &DesignRequest) -> String {
          {track_words}: every configuration of {list}, both turns{floor_words}, alignment {alignment}\"\n\
          {mechanism}seed = 2018\nreplicates = {seeds}\nconfigurations = \"all\"\nbudget = {budget}\n\n\
          [vehicle]\n# Kingpin to kingpin (docs/model.md's w).\ntrack = {track:?}\nwheelbase = {wheelbase:?}\nmax_inner_deg = {inner:?}\n\n\
-         [objective]\nturns = \"both\"\nalignment = \"{alignment}\"\n{floor}{sweep}\n\
+         [objective]\nturns = \"both\"\nalignment = \"{alignment}\"\n{floor}{tolerance}{sweep}\n\
          [[solver]]\nname = \"de-stage\"\nkind = \"de\"\nstandalone = false\n\n\
          [[solver]]\nname = \"sqp\"\nkind = \"sqp\"\nstandalone = false\n\n\
          [[solver]]\nname = \"sqp-minimax\"\nkind = \"sqp\"\nobjective = \"minimax\"\nstandalone = false\n\n\
@@ -154,6 +164,7 @@ mod tests {
             mechanisms: vec![Mechanism::PAPER],
             floor_deg: Some(35.0),
             alignment: Alignment::Toe,
+            tolerance: Some((0.05, 0.1)),
             seeds: 1,
             budget: 100,
         };
@@ -161,6 +172,8 @@ mod tests {
         let manifest =
             crate::experiment::manifest::parse(std::path::Path::new("design.toml"), &text).unwrap();
         assert_eq!(manifest.vehicle.track, 140.0);
+        let tolerance = manifest.tolerance.expect("a [tolerance] table");
+        assert_eq!((tolerance.length, tolerance.angle), (0.05, 0.1));
         assert!(
             text.contains("wheel track 150 cm with a kingpin offset of 5 cm"),
             "{text}"

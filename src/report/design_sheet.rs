@@ -131,12 +131,8 @@ pub fn write(
             run.min_transmission_deg,
             run.min_transmission_right_deg
         );
-        if let (Some(worst), Some(p95)) = (run.tol_worst_err_deg, run.tol_p95_err_deg) {
-            let _ = writeln!(
-                text,
-                "Built within the manifest's tolerances: worst case {worst:.4} deg, 95th \
-                 percentile {p95:.4} deg.\n"
-            );
+        if let Some(table) = tolerance_table(results, run) {
+            text.push_str(&table);
         }
         if !run.on_bounds.is_empty() {
             let _ = writeln!(
@@ -159,6 +155,77 @@ pub fn write(
     let path = out.join("design.md");
     crate::experiment::atomic::write(&path, text.as_bytes())?;
     Ok(path)
+}
+
+/// How the design holds when built (docs/tolerance.md), from its run's `tol_` columns: the
+/// structural error as designed and aligned, the worst case found over the box, the first-order
+/// bound, the Monte Carlo median and 95th percentile and the share of built linkages that stay
+/// `ok`, and the dimensions it is most sensitive to; `None` when the run was not analysed.
+fn tolerance_table(results: &Results, run: &RunRecord) -> Option<String> {
+    let worst = run.tol_worst_err_deg?;
+    let box_words = results.manifest.tolerance.map_or(String::new(), |t| {
+        format!(" (each built length within {} cm, each arm angle within {} deg, the adjustable tie rod re-set)", t.length, t.angle)
+    });
+    let cell = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.4}"));
+    let mut text = format!(
+        "Built within the tolerance box{box_words}:\n\n\
+         | as built | max structural error (deg) |\n| --- | --: |\n\
+         | nominal, aligned | {} |\n| worst case found | {worst:.4} |\n\
+         | first-order bound | {} |\n| median (Monte Carlo) | {} |\n\
+         | 95th percentile | {} |\n",
+        cell(run.tol_nominal_err_deg),
+        cell(run.tol_bound_err_deg),
+        cell(run.tol_p50_err_deg),
+        cell(run.tol_p95_err_deg),
+    );
+    if let Some(ok) = run.tol_ok_fraction {
+        text.push_str(&format!(
+            "| built linkages that stay ok | {:.1} % |\n",
+            100.0 * ok
+        ));
+    }
+    let mut sensitivities = sensitivities(run);
+    sensitivities.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+    if !sensitivities.is_empty() {
+        let top: Vec<String> = sensitivities
+            .iter()
+            .take(3)
+            .map(|(name, v)| {
+                let unit = if name.starts_with("beta") {
+                    "deg"
+                } else {
+                    "cm"
+                };
+                format!("`{name}` {v:.3} deg/{unit}")
+            })
+            .collect();
+        text.push_str(&format!("\nMost sensitive to: {}.\n", top.join(", ")));
+    }
+    text.push('\n');
+    Some(text)
+}
+
+/// A run's `sensitivity_<dimension>` columns that hold a value, by dimension name.
+fn sensitivities(run: &RunRecord) -> Vec<(&'static str, f64)> {
+    [
+        ("a_L", run.sensitivity_a_L),
+        ("a_R", run.sensitivity_a_R),
+        ("b", run.sensitivity_b),
+        ("b_L", run.sensitivity_b_L),
+        ("b_R", run.sensitivity_b_R),
+        ("c_L", run.sensitivity_c_L),
+        ("c_R", run.sensitivity_c_R),
+        ("d", run.sensitivity_d),
+        ("B_x", run.sensitivity_B_x),
+        ("B_y", run.sensitivity_B_y),
+        ("r", run.sensitivity_r),
+        ("h", run.sensitivity_h),
+        ("beta_L", run.sensitivity_beta_L),
+        ("beta_R", run.sensitivity_beta_R),
+    ]
+    .into_iter()
+    .filter_map(|(name, v)| v.map(|v| (name, v)))
+    .collect()
 }
 
 /// The drawing (full lock right, straight ahead, full lock left) and the structural error and
