@@ -531,6 +531,21 @@ pub struct Certificate {
     pub active_extrema: usize,
 }
 
+impl Certificate {
+    /// True when the gap is at most [`CERTIFICATE_TOLERANCE_DEG`]: the linearized problem
+    /// promises nothing more at the result, a stationary point of the exchange
+    /// (docs/solvers.md#sqp). A `NaN` gap (no QP solved at the result) certifies nothing.
+    pub fn certified(&self) -> bool {
+        self.gap_deg <= CERTIFICATE_TOLERANCE_DEG
+    }
+}
+
+/// The largest certificate gap (degrees) at which a minimax result is certified: the exchange's
+/// stationarity test (`tolerance` times the merit, 1e-10 relative) leaves gaps below 1e-6 deg at
+/// every stationary result of the committed runs; 1e-4 deg is far below any difference between
+/// the optima the experiments compare (docs/solvers.md#sqp).
+pub const CERTIFICATE_TOLERANCE_DEG: f64 = 1e-4;
+
 /// Relative tolerance of an active extremum: `|eps| >= (1 - tolerance) max |eps|`.
 pub const ACTIVE_EXTREMUM_TOLERANCE: f64 = 1e-3;
 
@@ -556,6 +571,21 @@ pub trait Solver {
         rng: &mut ChaCha8Rng,
         starts: &[Vec<f64>],
     ) -> SolverOutput;
+
+    /// As [`Solver::solve`], as a stage of a chain with a later stage (`hands_on`): a solver that
+    /// can tell it has refined what it was handed to convergence may stop there (stop
+    /// `converged`), and the chain gives what it leaves of its share to the next stage
+    /// (docs/solvers.md#chains). By default, [`Solver::solve`].
+    fn solve_stage(
+        &self,
+        evaluator: &mut Evaluator<'_>,
+        rng: &mut ChaCha8Rng,
+        starts: &[Vec<f64>],
+        hands_on: bool,
+    ) -> SolverOutput {
+        let _ = hands_on;
+        self.solve(evaluator, rng, starts)
+    }
 
     /// What it minimizes (least squares unless it says otherwise).
     fn objective_kind(&self) -> ObjectiveKind {
