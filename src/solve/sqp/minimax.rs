@@ -230,6 +230,22 @@ impl Sqp {
         }
     }
 
+    /// The price of the elastic slack in the epigraph QP (module docs, "The step"): at least
+    /// `slack_penalty`, and at least what the merit charges for the violation the slack buys,
+    /// `rho_v max_i n_i / M(z)` (a slack `sigma` lets row `i` exceed its target by `sigma n_i` in
+    /// the units of `P`, which the merit prices at `rho_v` per unit of `sqrt(P)`, against the
+    /// objective `t / M(z)`). Priced below that, the QP buys model reductions of `M` with
+    /// violations the merit charges more for: at a feasible point under the transmission floor
+    /// (four-bar (-1), 35 deg) the step's model merit came out above the merit (1.822 -> 2.245
+    /// with a model maximum of 1.737), which the stationarity test read as converged with a gap
+    /// of 0.086 deg, and the exchange restarted instead of moving along the floor.
+    fn slack_price(&self, data: &super::qp::StepData, scale: f64) -> f64 {
+        let largest = data.norms.iter().fold(0.0_f64, |m, n| m.max(*n));
+        self.settings
+            .slack_penalty
+            .max(self.settings.violation_price * largest / scale)
+    }
+
     /// The step at `point` within `radius`: the scaled step, the model max over the active set,
     /// the model merit and the constraint rows that bind at the step, or `None` when clarabel
     /// does not solve the QP. `binding` are the rows that bound the run's previous QP (its
@@ -255,8 +271,9 @@ impl Sqp {
             p[(i, i)] = self.settings.regularization;
         }
         let mut q = vec![0.0; nv];
-        q[n] = 1.0 / point.criterion().max(f64::MIN_POSITIVE);
-        q[nv - 1] = self.settings.slack_penalty;
+        let scale = point.criterion().max(f64::MIN_POSITIVE);
+        q[n] = 1.0 / scale;
+        q[nv - 1] = self.slack_price(&data, scale);
         let extra = match &state.robust {
             Some(rows) => rows.epigraph(&active, n, nv),
             None => {
@@ -308,6 +325,18 @@ impl Sqp {
             model_max + self.settings.violation_price * violation,
             solution.binding,
         ))
+    }
+
+    /// The certificate gap at `point` (`M` minus the model maximum of the exchange's QP there,
+    /// within `initial_radius`; module docs, "The certificate"), after one linearization of its
+    /// sweep (counted; it may overshoot the budget by that much); `NaN` when clarabel fails.
+    fn certificate_gap(&self, evaluator: &mut Evaluator<'_>, point: &Assessed) -> f64 {
+        let problem = evaluator.problem();
+        let state = self.minimax_state(evaluator, point);
+        self.exchange_step(problem, point, &state, self.settings.initial_radius, &[])
+            .map_or(f64::NAN, |(_, model_max, _, _)| {
+                point.criterion() - model_max
+            })
     }
 
     /// One exchange run from `start`; returns the best feasible point it met (if any) and where
@@ -412,22 +441,41 @@ impl Sqp {
         }
         let mut given = assessed.iter().take(self.settings.starts);
         let mut candidates: Vec<(f64, Vec<f64>)> = Vec::new();
+        // The points an exchange was resumed from (without least squares first).
+        let mut resumed: Vec<Vec<f64>> = Vec::new();
         while !evaluator.exhausted() {
-            let start = match given.next() {
-                Some(z) => z.clone(),
-                None => problem.random_point(rng),
+            // An uncertified best (an assessed start never refined, or the best of a run that
+            // ended elsewhere) is refined by the exchange itself before any further start.
+            let resume = best
+                .as_ref()
+                .filter(|b| !b.certificate().certified() && !resumed.contains(&b.z))
+                .cloned();
+            let from = if let Some(b) = resume {
+                resumed.push(b.z.clone());
+                b
+            } else {
+                let start = match given.next() {
+                    Some(z) => z.clone(),
+                    None => problem.random_point(rng),
+                };
+                let local = self.least_squares_run(evaluator, start);
+                if evaluator.exhausted() {
+                    break;
+                }
+                Assessed::at(evaluator, local.z, robust)
             };
-            let local = self.least_squares_run(evaluator, start);
-            if evaluator.exhausted() {
-                break;
-            }
-            let from = Assessed::at(evaluator, local.z, robust);
             let (found, end) = self.exchange_run(evaluator, from);
             if let Some(point) = found {
                 add_candidate(&mut candidates, &ranges, point.criterion(), &point.z);
                 let gap = if end.z == point.z { end.gap } else { point.gap };
                 prefer(evaluator, &mut best, Assessed { gap, ..point });
             }
+        }
+        if let Some(b) = best.as_mut().filter(|b| b.gap.is_nan()) {
+            // The budget ended before a QP was solved at the result: one more linearization
+            // states its certificate (what the linearized problem still promises there).
+            b.gap = self.certificate_gap(evaluator, b);
+            evaluator.certify(b.certificate());
         }
         let mut candidates: Vec<Vec<f64>> = candidates.into_iter().map(|(_, z)| z).collect();
         if let Some(b) = &best {
@@ -447,12 +495,12 @@ impl Sqp {
 }
 
 /// States `point` as the run's result if it is the first feasible one or beats `best` on the
-/// dense-sweep maximum.
+/// dense-sweep maximum, or is `best` itself with a certificate computed since (an exchange
+/// resumed there).
 fn prefer(evaluator: &mut Evaluator<'_>, best: &mut Option<Assessed>, point: Assessed) {
-    if best
-        .as_ref()
-        .is_none_or(|b| point.criterion() < b.criterion())
-    {
+    if best.as_ref().is_none_or(|b| {
+        point.criterion() < b.criterion() || (point.z == b.z && !point.gap.is_nan())
+    }) {
         evaluator.prefer(point.value, &point.z);
         evaluator.certify(point.certificate());
         *best = Some(point);
