@@ -230,22 +230,6 @@ impl Sqp {
         }
     }
 
-    /// The price of the elastic slack in the epigraph QP (module docs, "The step"): at least
-    /// `slack_penalty`, and at least what the merit charges for the violation the slack buys,
-    /// `rho_v max_i n_i / M(z)` (a slack `sigma` lets row `i` exceed its target by `sigma n_i` in
-    /// the units of `P`, which the merit prices at `rho_v` per unit of `sqrt(P)`, against the
-    /// objective `t / M(z)`). Priced below that, the QP buys model reductions of `M` with
-    /// violations the merit charges more for: at a feasible point under the transmission floor
-    /// (four-bar (-1), 35 deg) the step's model merit came out above the merit (1.822 -> 2.245
-    /// with a model maximum of 1.737), which the stationarity test read as converged with a gap
-    /// of 0.086 deg, and the exchange restarted instead of moving along the floor.
-    fn slack_price(&self, data: &super::qp::StepData, scale: f64) -> f64 {
-        let largest = data.norms.iter().fold(0.0_f64, |m, n| m.max(*n));
-        self.settings
-            .slack_penalty
-            .max(self.settings.violation_price * largest / scale)
-    }
-
     /// The step at `point` within `radius`: the scaled step, the model max over the active set,
     /// the model merit and the constraint rows that bind at the step, or `None` when clarabel
     /// does not solve the QP. `binding` are the rows that bound the run's previous QP (its
@@ -271,9 +255,8 @@ impl Sqp {
             p[(i, i)] = self.settings.regularization;
         }
         let mut q = vec![0.0; nv];
-        let scale = point.criterion().max(f64::MIN_POSITIVE);
-        q[n] = 1.0 / scale;
-        q[nv - 1] = self.slack_price(&data, scale);
+        q[n] = 1.0 / point.criterion().max(f64::MIN_POSITIVE);
+        q[nv - 1] = self.settings.slack_penalty;
         let extra = match &state.robust {
             Some(rows) => rows.epigraph(&active, n, nv),
             None => {

@@ -19,9 +19,6 @@ pub(super) struct StepData {
     /// Normalized constraint rows `C_i S / n_i` and right-hand sides `(tau_i - c_i) / n_i`.
     pub(super) rows: DMatrix<f64>,
     pub(super) rhs: Vec<f64>,
-    /// The normalizations `n_i` of the rows (the squared link length of an assembly row, 1
-    /// for a transmission term).
-    pub(super) norms: Vec<f64>,
 }
 
 impl StepData {
@@ -91,7 +88,6 @@ impl Sqp {
         let m = constraints.len();
         let mut rows = DMatrix::zeros(m, n);
         let mut rhs = vec![0.0; m];
-        let mut norms = vec![1.0; m];
         for i in 0..m {
             // eq. 15: g_1 = l1^2 - b^2, g_2 = l2^2 - d^2, g_3 = l3^2 - b^2.
             let norm = if i < assembly {
@@ -107,14 +103,12 @@ impl Sqp {
                 rows[(i, j)] = jac[(i, j)] * ranges[j] / norm;
             }
             rhs[i] = (target - c) / norm;
-            norms[i] = norm;
         }
         StepData {
             lower,
             upper,
             rows,
             rhs,
-            norms,
         }
     }
 
