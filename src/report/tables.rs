@@ -181,6 +181,35 @@ fn preamble(summary: &Summary) -> Vec<String> {
          of an ok run there; runs within the error resolution of it reach it).",
         targets.join(", ")
     ));
+    lines.push(if summary.left_turns_only {
+        "Max structural error (max_err_deg): over the dense sweep of left turns, the only turns \
+         the objective covers."
+            .to_string()
+    } else {
+        "Max structural error (max_err_deg): over the dense sweeps of both turns the objective \
+         covers, the worse of left (max_err_left_deg) and right (max_err_right_deg); every \
+         ranking, median, target and trace here uses it."
+            .to_string()
+    });
+    // Folders are named by position, not path: the report reads the same wherever it is written.
+    let old: Vec<usize> = (0..summary.sources.len())
+        .filter(|&i| summary.sources[i].left_traces)
+        .collect();
+    if !old.is_empty() {
+        let which = if summary.sources.len() == 1 {
+            "this folder".to_string()
+        } else {
+            let numbers: Vec<String> = old.iter().map(|i| format!("folder {}", i + 1)).collect();
+            numbers.join(", ")
+        };
+        lines.push(format!(
+            "Written before max_err_deg covered both turns: {which}. Its runs' errors are read as \
+             the worse of its max_err_deg (then left turns alone) and max_err_right_deg, but its \
+             traces and anytime rows hold left-turn errors, so the hitting times, the convergence \
+             figures and the fixed-budget errors below budget see left turns alone: rerun it to \
+             measure them over both."
+        ));
+    }
     lines.push(format!(
         "Methods. Error statistics (median, IQR, {}-resample bootstrap 95 % CI of the median, \
          ChaCha8 seed {}) are over ok runs only, with the count beside them; F statistics over all \
