@@ -199,10 +199,12 @@ fn evaluations_stay_within_one_step_of_the_budget_and_are_reported() {
                 // One least-squares step is a linearization (n) and a trial point (1); the solver
                 // checks the budget before each, so it overshoots by less than one step. The
                 // exchange's largest indivisible piece is a sweep linearization, n (c + 1) with c
-                // the cost of a dense sweep (docs/manifest.md#sweep).
+                // the cost of a dense sweep (docs/manifest.md#sweep), and it may add one more at
+                // the result to state its certificate when the budget ended before a QP was
+                // solved there (docs/solvers.md#sqp).
                 let step = match objective {
                     SqpObjective::LeastSquares => n + 1,
-                    SqpObjective::Minimax => n * (Evaluator::new(problem, 0).sweep_cost() + 1),
+                    SqpObjective::Minimax => 2 * n * (Evaluator::new(problem, 0).sweep_cost() + 1),
                     SqpObjective::RobustMinimax => unreachable!("not in the loop"),
                 };
                 assert!(
