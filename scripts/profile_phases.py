@@ -170,12 +170,12 @@ def main() -> int:
     phases = [p for p, _ in PHASES] + ["kernel (I/O, page faults)", "other"]
     used = [p for p in phases if any(r[2].get(p, 0.0) >= 0.5 for r in rows)]
     lines = [
-        "| profiled | time (s) | " + " | ".join(used) + " |",
+        "| profiled | time (ms) | " + " | ".join(used) + " |",
         "| --- | --: | " + " | ".join("--:" for _ in used) + " |",
     ]
     for what, wall, shares in rows:
         cells = [f"{shares.get(p, 0.0):.0f} %" for p in used]
-        lines.append(f"| {what} | {wall:.2f} | " + " | ".join(cells) + " |")
+        lines.append(f"| {what} | {1000 * wall:.0f} | " + " | ".join(cells) + " |")
     text = "\n".join(lines) + "\n"
     if args.out:
         with open(args.out, "w") as f:

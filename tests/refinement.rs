@@ -222,18 +222,48 @@ fn sweep_error_gradients_of_the_four_bar_and_the_rack_match_central_differences(
 /// stop with a gap of 1e-9 deg at 0.6127 deg while the error falls to 0.5217 at `beta = 249.43`,
 /// the right-turn error gradients in `a` and `beta` disagree with central differences (about
 /// 390 of 401 right-turn samples each, of opposite sign: -7.9e-4 against +7.5e-4 at inner 3.3
-/// deg); the left turn's agree. A model bug (`model::sweep_error` with `alignment = "toe"`), left
-/// to the model's owners: ignored until it is fixed.
+/// deg); the left turn's agreed. The cause: `d delta_o / d delta_i` was read off the Jacobian's
+/// `beta` column, which under alignment also carries the rod's re-set; it is now `beta`'s rate
+/// at a fixed rod (`Linearization::arm_angle_rates`).
 #[test]
-#[ignore = "aligned right-turn sweep gradients are wrong (issue 27); model::sweep_error"]
 fn aligned_four_bar_right_turn_gradients_match_central_differences() {
     use steerbench::model::Alignment;
-    assert_sweep_gradients(&[(
-        "four_bar",
-        vec![-1],
-        vec![8.0, 70.32705294, 249.23356938],
-        Alignment::Toe,
-    )]);
+    assert_sweep_gradients(&[
+        (
+            "four_bar",
+            vec![-1],
+            vec![8.0, 70.32705294, 249.23356938],
+            Alignment::Toe,
+        ),
+        // Aligned designs of results/mechanisms-aligned (ok runs): the right tie rod re-set.
+        (
+            "rack_pinion",
+            vec![1, -1],
+            vec![
+                16.739183697352416,
+                10.133618537672618,
+                49.34194149767302,
+                -6.843184695472298,
+                243.90956856574502,
+            ],
+            Alignment::Toe,
+        ),
+        // A six-bar whose right turn reaches full lock (one that locks moves its samples with
+        // its reach, which the fixed-parameter gradient does not follow: sweep_error.rs).
+        (
+            "six_bar",
+            vec![-1, -1, -1],
+            vec![
+                8.000000000000158,
+                40.67497719623471,
+                11.340032727811053,
+                19.999999999992472,
+                -0.9964067754145071,
+                305.2679732931326,
+            ],
+            Alignment::Toe,
+        ),
+    ]);
 }
 
 /// Every sample's error gradient against central differences of the dense sweep, per case
@@ -293,7 +323,7 @@ fn assert_sweep_gradients(cases: &[(&str, Vec<i64>, Vec<f64>, steerbench::model:
     for (k, n) in &kinds {
         println!("{n} x {k}");
     }
-    for f in failures.iter().filter(|f| !f.contains("Toe")).take(12) {
+    for f in failures.iter().take(12) {
         println!("{f}");
     }
     assert!(failures.is_empty(), "{} mismatches", failures.len());

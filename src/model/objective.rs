@@ -20,7 +20,7 @@ use nalgebra::{DMatrix, DVector, SMatrix, Vector2};
 use serde::{Deserialize, Serialize};
 
 use super::alignment::{ALIGNED_DEG, ALIGNMENT_REACH, Alignment};
-use super::design::{Design, N_VARS};
+use super::design::{BETA, Design, N_VARS};
 use super::kinematics::Poses;
 use super::mechanism::{Linkage, Mechanism};
 use super::tangent::{PARAMS, SOLVED_ROD, Seeds, unit_row};
@@ -157,6 +157,13 @@ pub struct Linearization {
     pub constraints: DVector<f64>,
     /// `d constraints / dx`.
     pub constraint_jacobian: DMatrix<f64>,
+    /// `d f_k / d beta` of each Ackermann residual (eq. 2, per degree) with the adjustable tie
+    /// rod held at its length: the rate at which the residual moves as both arms turn together
+    /// on the same linkage. It is the Jacobian's `beta` column without alignment; under
+    /// `alignment = "toe"` that column also carries the rod's re-set (`dL / d beta`), which this
+    /// leaves out (the dense sweep's `d delta_o / d delta_i` needs the linkage held fixed,
+    /// sweep_error.rs).
+    pub arm_angle_rates: DVector<f64>,
 }
 
 /// The objective of one problem: a vehicle, a configuration and the objective settings.
@@ -407,6 +414,7 @@ impl Objective {
         let mut jacobian = DMatrix::zeros(self.residual_count(), N_VARS);
         let mut constraints = DVector::zeros(self.constraint_count());
         let mut constraint_jacobian = DMatrix::zeros(self.constraint_count(), N_VARS);
+        let mut arm_angle_rates = DVector::zeros(n);
 
         let linkage = self.linkage(x);
         let rod = self.mechanism().adjustable_tie_rod();
@@ -467,13 +475,11 @@ impl Objective {
             residuals[k] = sin_inner * cos_outer
                 - cos_inner * sin_outer
                 - self.track_ratio * sin_inner * sin_outer;
-            jacobian.set_row(
-                k,
-                &fold(
-                    &(sin_inner * dcos_outer
-                        - (cos_inner + self.track_ratio * sin_inner) * dsin_outer),
-                ),
-            );
+            let dresidual =
+                sin_inner * dcos_outer - (cos_inner + self.track_ratio * sin_inner) * dsin_outer;
+            jacobian.set_row(k, &fold(&dresidual));
+            // Both arms' angle is the one design variable beta (Seeds::design and ::aligned).
+            arm_angle_rates[k] = dresidual[BETA];
 
             // eqs. 13-15 as residuals sqrt(kappa) max(0, g).
             for (j, (g, dg)) in pose.rows.into_iter().take(rows).enumerate() {
@@ -541,6 +547,7 @@ impl Objective {
             jacobian,
             constraints,
             constraint_jacobian,
+            arm_angle_rates,
         }
     }
 }

@@ -29,7 +29,10 @@
 //! `d delta_o / d delta_i = -(d delta_o / d beta) - 1` (degrees per degree): the left arm's angle
 //! is `phi = delta_i - beta + 180` (eq. 4), `beta` enters the linkage only through `phi` and
 //! through `delta_o = theta - beta` (eq. 10), so `d theta / d phi = d delta_o / d delta_i` and
-//! `d delta_o / d beta = -d theta / d phi - 1`. A right-turn point at which the metrics' search
+//! `d delta_o / d beta = -d theta / d phi - 1`, all on one linkage: under `alignment = "toe"`
+//! `beta` also sets the adjustable tie rod's length (docs/model.md#alignment), so the rate used
+//! here is `beta`'s with the rod held at its length ([`Linearization::arm_angle_rates`]), not the
+//! Jacobian's `beta` column. A right-turn point at which the metrics' search
 //! found no bracket (straight ahead the right wheel already stands past its target) keeps its
 //! left-wheel angle fixed; the metrics compare that pose with Ackermann at the right wheel's own
 //! angle, `eps = delta_oA(-delta_o) + delta_i`, so `d eps / dx = -delta_oA'(-delta_o) d delta_o /
@@ -49,7 +52,7 @@
 
 use nalgebra::DMatrix;
 
-use super::design::{BETA, Design, N_VARS};
+use super::design::{Design, N_VARS};
 use super::metrics::{self, SweepPoint};
 use super::objective::{Linearization, Objective, Turns};
 
@@ -227,7 +230,10 @@ pub fn linearize_sweep(
         let row: Vec<f64> = match (s.turn, s.fixed_inner) {
             (Turn::Left, _) => douter.iter().map(|v| -v).collect(),
             (Turn::Right, true) => {
-                let douter_dinner = safe(-douter[BETA] - 1.0);
+                // The linkage held as it is (under alignment its rod too): beta's rate at a fixed
+                // rod, not the Jacobian's column, which also carries the rod's re-set.
+                let douter_dbeta = (linearization.arm_angle_rates[k] / df_douter).to_degrees();
+                let douter_dinner = safe(-douter_dbeta - 1.0);
                 douter.iter().map(|v| -v / douter_dinner).collect()
             }
             (Turn::Right, false) => {
