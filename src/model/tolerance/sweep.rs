@@ -120,9 +120,12 @@ thread_local! {
         const { std::cell::RefCell::new(Vec::new()) };
 }
 
+/// The right turn's points `(delta_i, delta_o)` and its root searches by point.
+type RightScratch = (Vec<(f64, f64)>, Vec<(usize, Search)>);
+
 thread_local! {
-    /// The right turn's points `(delta_i, delta_o)` and its root searches by point.
-    static RIGHT: std::cell::RefCell<(Vec<(f64, f64)>, Vec<(usize, Search)>)> =
+    /// The right turn's [`RightScratch`], reused from linkage to linkage.
+    static RIGHT: std::cell::RefCell<RightScratch> =
         const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
 }
 
