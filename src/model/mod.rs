@@ -12,6 +12,8 @@
 pub mod alignment;
 pub mod design;
 pub mod interval;
+pub mod interval_chain;
+pub mod interval_dual;
 pub mod kinematics;
 pub mod mechanism;
 pub mod mechanisms;
