@@ -36,6 +36,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Certify the global optimum of a manifest's problem by interval branch and bound (docs/certify.md).
+    Certify(crate::certify::certificate::CertifyArgs),
     /// List the registered mechanisms: name, variables with default bounds, signs, description.
     Mechanisms,
     /// Evaluate one design: the objective and the metrics of docs/metrics.md as a CSV header and row.
@@ -351,6 +353,7 @@ where
             replicate,
         }) => figure_choice(config.as_deref(), solver, replicate)
             .and_then(|choice| report(&dirs, out, &resolution, &choice)),
+        Some(Command::Certify(args)) => return crate::certify::certificate::main(&args),
         Some(Command::Mechanisms) => emit(&mechanisms_text()),
         Some(Command::Design {
             wheelbase,

@@ -21,6 +21,7 @@
 //!
 //! The conventions, the manifest reference and the CSV contract are in the repository's `docs/`.
 
+pub mod certify;
 pub mod cli;
 pub mod experiment;
 pub mod model;

@@ -37,7 +37,13 @@ fn variants() -> Vec<(Vehicle, ObjectiveSettings)> {
                 ..both
             },
         ),
-        (fore_aft, ObjectiveSettings { turns: Turns::Both, ..base }),
+        (
+            fore_aft,
+            ObjectiveSettings {
+                turns: Turns::Both,
+                ..base
+            },
+        ),
     ]
 }
 
@@ -98,7 +104,7 @@ fn enclosures_hold_the_f64_model_at_random_points_of_random_boxes() {
                 for _ in 0..12 {
                     let x_box = random_box(mechanism, &mut rng);
                     let parts = model.parts(&x_box);
-                    let mv = model.objective_enclosure(&x_box);
+                    let mv = model.objective_enclosure(&x_box).0;
                     let dual = model.parts(&IntervalModel::duals(&x_box)).objective;
                     let residuals = model.residuals(&x_box);
                     let deltas: Vec<f64> = (0..=10).map(|j| 4.0 * j as f64).collect();
@@ -149,7 +155,9 @@ fn enclosures_hold_the_f64_model_at_random_points_of_random_boxes() {
                             check_near("dF/dx", dual.g[i], gradient[i], &x);
                         }
                         let sweep = metrics::left_sweep(&objective, &x, deltas.len());
-                        for (j, (p, (err, err_wide, outer, mu))) in sweep.iter().zip(&at).enumerate() {
+                        for (j, (p, (err, err_wide, outer, mu))) in
+                            sweep.iter().zip(&at).enumerate()
+                        {
                             assert_eq!(p.left_deg, deltas[j]);
                             check("eps", *err, p.error_deg, &x);
                             check("eps over an angle interval", *err_wide, p.error_deg, &x);
@@ -173,7 +181,11 @@ fn enclosures_hold_the_f64_model_at_random_points_of_random_boxes() {
 fn hand_made_boxes() {
     let mechanism = Mechanism::named("four_bar");
     let configuration = Configuration::all_of(mechanism)[0];
-    let objective = Objective::new(Vehicle::default(), &ObjectiveSettings::default(), configuration);
+    let objective = Objective::new(
+        Vehicle::default(),
+        &ObjectiveSettings::default(),
+        configuration,
+    );
     let model = IntervalModel::new(&objective).unwrap();
     let mut x = [Interval::point(0.0); N_VARS];
     x[0] = Interval::new(8.0, 8.01);
@@ -196,5 +208,41 @@ fn hand_made_boxes() {
 fn the_chain_is_the_built_in_mechanisms() {
     for name in ["four_bar", "rack_pinion", "six_bar"] {
         assert!(steerbench::model::interval_chain::Chain::of(Mechanism::named(name)).is_some());
+    }
+}
+
+/// The enclosures narrow with the box: on a box of widths 0.05 cm, 0.1 cm and 0.5 deg where `F`
+/// is about 2.3, every enclosure of `F` is bounded away from 0.
+#[test]
+fn enclosures_are_tight_on_small_boxes() {
+    let mechanism = Mechanism::named("four_bar");
+    let configuration = Configuration::all_of(mechanism)[0];
+    let settings = ObjectiveSettings {
+        turns: Turns::Both,
+        ..ObjectiveSettings::default()
+    };
+    let objective = Objective::new(Vehicle::default(), &settings, configuration);
+    let model = IntervalModel::new(&objective).unwrap();
+    for (wa, wb, wbeta) in [(0.19, 1.1, 2.8), (0.05, 0.1, 0.5), (0.005, 0.01, 0.05)] {
+        let mut x = [Interval::point(0.0); N_VARS];
+        x[0] = Interval::new(12.2 - wa / 2.0, 12.2 + wa / 2.0);
+        x[1] = Interval::new(79.9 - wb / 2.0, 79.9 + wb / 2.0);
+        x[5] = Interval::new(288.3 - wbeta / 2.0, 288.3 + wbeta / 2.0);
+        let parts = model.parts(&x);
+        let (f, g) = model.objective_enclosure(&x);
+        let r = model.residuals(&x);
+        eprintln!(
+            "widths {wa} {wb} {wbeta}: natural {} centred {f} gradient {} {} {}",
+            parts.objective, g[0], g[1], g[5]
+        );
+        eprintln!(
+            "  f_0 {} f_10 {} f_20 {} f_40 {}",
+            r[0], r[10], r[20], r[40]
+        );
+        let dual = model.parts(&IntervalModel::duals(&x)).objective;
+        eprintln!("  dual {} {} {}", dual.g[0], dual.g[1], dual.g[5]);
+        if wa < 0.1 {
+            assert!(f.lo > 1.0, "{f}");
+        }
     }
 }

@@ -129,6 +129,9 @@ pub struct IntervalPose<T> {
     pub c2: Point<T>,
     /// The assembly rows (unused ones 0).
     pub g: [T; 3],
+    /// Where the last triangle certainly closes on the box: the unit vector along `C2 - A2` in
+    /// the tighter form of [`arm_direction`].
+    pub arm: Option<Point<T>>,
 }
 
 /// `F` and its parts over a box (eq. 12).
@@ -140,6 +143,17 @@ pub struct Parts<T> {
     pub ackermann: T,
     /// `P` (with the floor's terms).
     pub penalty: T,
+}
+
+/// What [`IntervalModel::at`] encloses at one angle interval.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AtAngle {
+    /// The mechanism's assembly rows.
+    pub rows: Vec<Interval>,
+    /// The floor's terms, one per joint (none without a floor).
+    pub floor: Vec<Interval>,
+    /// `delta_o` (degrees).
+    pub outer_deg: Interval,
 }
 
 /// The objective's problem in interval arithmetic (module docs).
@@ -283,39 +297,44 @@ impl IntervalModel {
         let t = self.sides;
         match self.chain {
             Chain::FourBar => {
-                let (c2, g1) = triangulate(c1, a2, l.tie_left, l.arm_right, t[0]);
+                let (c2, g1, arm) = last_triangle(c1, a2, l.tie_left, l.arm_right, t[0]);
                 IntervalPose {
                     c1,
                     m1: zero,
                     m2: zero,
                     c2,
                     g: [g1, zero.0, zero.0],
+                    arm,
                 }
             }
             Chain::RackPinion => {
                 let h = l.rack_height;
-                let reach_sq = l.tie_left.sqr() - (h - c1.1).sqr();
+                let rise = h - c1.1;
+                let reach_sq =
+                    (l.tie_left.sqr() - rise.sqr()).meet((l.tie_left - rise) * (l.tie_left + rise));
                 let r1 = (c1.0 + reach_sq.sqrt_pos().scale(t[0]), h);
                 let r2 = (r1.0 + l.rack_length, h);
-                let (c2, g2) = triangulate(r2, a2, l.tie_right, l.arm_right, t[1]);
+                let (c2, g2, arm) = last_triangle(r2, a2, l.tie_right, l.arm_right, t[1]);
                 IntervalPose {
                     c1,
                     m1: r1,
                     m2: r2,
                     c2,
                     g: [-reach_sq, g2, zero.0],
+                    arm,
                 }
             }
             Chain::SixBar => {
                 let (d1, g1) = triangulate(c1, l.pivot, l.tie_left, l.crank, t[0]);
                 let (d2, g2) = triangulate(d1, l.pivot, l.crank_base, l.crank, t[1]);
-                let (c2, g3) = triangulate(d2, a2, l.tie_right, l.arm_right, t[2]);
+                let (c2, g3, arm) = last_triangle(d2, a2, l.tie_right, l.arm_right, t[2]);
                 IntervalPose {
                     c1,
                     m1: d1,
                     m2: d2,
                     c2,
                     g: [g1, g2, g3],
+                    arm,
                 }
             }
         }
@@ -323,13 +342,21 @@ impl IntervalModel {
 
     /// `(sin delta_o, cos delta_o)` off the unit vector along `C2 - A2` (eq. 10); a degenerate
     /// arm reads as the angle 0 there, as the model's does, which `[-1, 1]` holds.
-    pub fn outer_sin_cos<T: Scalar>(&self, l: &IntervalLinkage<T>, pose: &IntervalPose<T>) -> (T, T) {
+    pub fn outer_sin_cos<T: Scalar>(
+        &self,
+        l: &IntervalLinkage<T>,
+        pose: &IntervalPose<T>,
+    ) -> (T, T) {
         let a2 = self.right_kingpin::<T>();
         let ux = pose.c2.0 - a2.0;
         let uy = pose.c2.1 - a2.1;
         let norm = (ux.sqr() + uy.sqr()).sqrt_pos();
-        let cos_theta = (ux / norm).clamp_to(-1.0, 1.0);
-        let sin_theta = (uy / norm).clamp_to(-1.0, 1.0);
+        let mut cos_theta = (ux / norm).clamp_to(-1.0, 1.0);
+        let mut sin_theta = (uy / norm).clamp_to(-1.0, 1.0);
+        if let Some((c, s)) = pose.arm {
+            cos_theta = cos_theta.meet(c);
+            sin_theta = sin_theta.meet(s);
+        }
         let sin_outer = sin_theta * l.cos_beta - cos_theta * l.sin_beta;
         let cos_outer = cos_theta * l.cos_beta + sin_theta * l.sin_beta;
         (sin_outer.clamp_to(-1.0, 1.0), cos_outer.clamp_to(-1.0, 1.0))
@@ -355,8 +382,8 @@ impl IntervalModel {
                 let u = self.node(l, pose, joint.tie_rod_end);
                 let v = self.node(l, pose, joint.link_end);
                 let dot = (u.0 - at.0) * (v.0 - at.0) + (u.1 - at.1) * (v.1 - at.1);
-                let lengths = (l.length(joint.tie_rod) * l.length(joint.link))
-                    .max_const(f64::MIN_POSITIVE);
+                let lengths =
+                    (l.length(joint.tie_rod) * l.length(joint.link)).max_const(f64::MIN_POSITIVE);
                 dot / lengths
             })
             .collect()
@@ -403,15 +430,53 @@ impl IntervalModel {
             .collect()
     }
 
-    /// An enclosure of `F` over the box: the natural extension intersected with the mean-value
-    /// form about the box's midpoint (docs/certify.md).
-    pub fn objective_enclosure(&self, x: &DesignBox) -> Interval {
-        let dual = self.parts(&Self::duals(x)).objective;
+    /// An enclosure of `F` over the box (docs/certify.md): each residual, assembly row and
+    /// transmission cosine enclosed by its natural extension intersected with its mean-value
+    /// form about the box's midpoint `m`, squared and summed; intersected with the mean-value
+    /// form of `F` itself. Also the enclosure of `F`'s gradient over the box.
+    pub fn objective_enclosure(&self, x: &DesignBox) -> (Interval, [Interval; N_VARS]) {
         let mid: Design = x.map(|i| i.mid());
-        let at_mid = self.parts(&mid.map(Interval::point)).objective.value();
-        let form = mean_value(at_mid, &dual.g, x, &mid);
-        let both = dual.v.intersect(form);
-        if both.is_empty() { dual.v } else { both }
+        let duals = Self::duals(x);
+        let points = mid.map(Interval::point);
+        let (ld, lm) = (self.linkage(&duals), self.linkage(&points));
+        let centred = |d: Dual, m: Interval| d.v.meet(mean_value(m, &d.g, x, &mid));
+        let rows = self.mechanism.constraint_rows();
+        let zero = Interval::point(0.0);
+        let (mut ack, mut pen) = (zero, zero);
+        let (mut ack_d, mut pen_d) = (Dual::point(0.0), Dual::point(0.0));
+        let (mut ack_m, mut pen_m) = (zero, zero);
+        for &(s, c) in &self.precision {
+            let (pd, pm) = (
+                self.pose(&ld, Dual::point(s), Dual::point(c)),
+                self.pose(&lm, Interval::point(s), Interval::point(c)),
+            );
+            let (sod, cod) = self.outer_sin_cos(&ld, &pd);
+            let (som, com) = self.outer_sin_cos(&lm, &pm);
+            let fd = self.residual(Dual::point(s), Dual::point(c), sod, cod);
+            let fm = self.residual(Interval::point(s), Interval::point(c), som, com);
+            ack = ack + centred(fd, fm).sqr();
+            ack_d = ack_d + fd.sqr();
+            ack_m = ack_m + fm.sqr();
+            for j in 0..rows {
+                pen = pen + centred(pd.g[j], pm.g[j]).pos_sq();
+                pen_d = pen_d + pd.g[j].pos_sq();
+                pen_m = pen_m + pm.g[j].pos_sq();
+            }
+            if let Some(limit) = self.cos_limit {
+                let cd = self.transmission_cosines(&ld, &pd);
+                let cm = self.transmission_cosines(&lm, &pm);
+                for (d, m) in cd.into_iter().zip(cm) {
+                    pen = pen + Scalar::floor_sq(centred(d, m), limit);
+                    pen_d = pen_d + d.floor_sq(limit);
+                    pen_m = pen_m + m.floor_sq(limit);
+                }
+            }
+        }
+        let kappa = Interval::point(self.kappa);
+        let natural = ack + kappa * pen;
+        let f_d = ack_d + pen_d.scale(self.kappa);
+        let form = mean_value(ack_m + kappa * pen_m, &f_d.g, x, &mid);
+        (natural.meet(f_d.v).meet(form), f_d.g)
     }
 
     /// The pose, the output's sine and cosine and the input's at a left-wheel angle interval
@@ -420,12 +485,49 @@ impl IntervalModel {
         &self,
         x: &DesignBox,
         delta_deg: Interval,
-    ) -> (IntervalLinkage<Interval>, IntervalPose<Interval>, Interval, Interval) {
+    ) -> (
+        IntervalLinkage<Interval>,
+        IntervalPose<Interval>,
+        Interval,
+        Interval,
+    ) {
         let l = self.linkage(x);
         let (s, c) = delta_deg.sin_cos_deg();
         let pose = self.pose(&l, s, c);
         let (so, co) = self.outer_sin_cos(&l, &pose);
         (l, pose, so, co)
+    }
+
+    /// The assembly rows (the mechanism's), the floor's terms `|cos mu| - cos mu_min` (none
+    /// without a floor) and `delta_o` (degrees) over the box at a left-wheel angle interval: one
+    /// pose for all three.
+    pub fn at(&self, x: &DesignBox, delta_deg: Interval) -> AtAngle {
+        let (l, pose, so, co) = self.at_angle(x, delta_deg);
+        let floor = match self.cos_limit {
+            Some(limit) => self
+                .transmission_cosines(&l, &pose)
+                .into_iter()
+                .map(|c| c.abs() - Interval::point(limit))
+                .collect(),
+            None => Vec::new(),
+        };
+        AtAngle {
+            rows: pose.g[..self.mechanism.constraint_rows()].to_vec(),
+            floor,
+            outer_deg: angle_deg(so, co),
+        }
+    }
+
+    /// The left-turn structural error of eq. 31 from an enclosure of `delta_o` (degrees).
+    pub fn error_of(&self, delta_deg: Interval, outer_deg: Interval) -> Interval {
+        let error = self.ackermann_deg(delta_deg) - outer_deg;
+        // The model wraps the difference into (-180, 180]; where that may move it, any value of
+        // the range.
+        if error.lo <= -180.0 || error.hi > 180.0 {
+            Interval::new(-180.0, 180.0)
+        } else {
+            error
+        }
     }
 
     /// The assembly rows over the box at a left-wheel angle interval (unused rows 0).
@@ -455,15 +557,7 @@ impl IntervalModel {
     /// The left-turn structural error `eps = delta_oA(delta_i) - delta_o` (eq. 31, degrees) over
     /// the box at a left-wheel angle interval.
     pub fn error_deg(&self, x: &DesignBox, delta_deg: Interval) -> Interval {
-        let outer = self.outer_deg(x, delta_deg);
-        let error = self.ackermann_deg(delta_deg) - outer;
-        // The model wraps the difference into (-180, 180]; where that may move it, any value of
-        // the range.
-        if error.lo <= -180.0 || error.hi > 180.0 {
-            Interval::new(-180.0, 180.0)
-        } else {
-            error
-        }
+        self.error_of(delta_deg, self.outer_deg(x, delta_deg))
     }
 
     /// The Ackermann outer angle of eq. 30 (degrees) at an inner-angle interval (degrees).
@@ -503,6 +597,60 @@ impl IntervalModel {
     }
 }
 
+/// The last triangle of a chain, `C2 = tri(P, A2, r1, r2, t)` with `r2 = a_R`: the point, its
+/// assembly row and, where it certainly closes, [`arm_direction`].
+#[allow(clippy::type_complexity)]
+fn last_triangle<T: Scalar>(
+    p1: Point<T>,
+    a2: Point<T>,
+    r1: T,
+    r2: T,
+    side: f64,
+) -> (Point<T>, T, Option<Point<T>>) {
+    let (c2, g) = triangulate(p1, a2, r1, r2, side);
+    let closes = (-g).value().lo > 0.0;
+    (
+        c2,
+        g,
+        closes
+            .then(|| arm_direction(p1, a2, r1, r2, side))
+            .flatten(),
+    )
+}
+
+/// The unit vector along `C2 - A2` of a closing last triangle, without the cancellation of
+/// `C2 - A2 = (l - s) u + h R u`: with `u = (A2 - P) / s`, `|C2 - A2| = r2` exactly, so
+///
+/// ```text
+/// (C2 - A2) / r2 = c u + t sqrt(1 - c^2) R u,   c = (r1^2 - r2^2 - s^2) / (2 r2 s)
+/// ```
+///
+/// (the law of cosines at `A2`); the same real function as the model's where the triangle
+/// closes. `None` where the base may be shorter than the model's floor `MIN_BASE_SQ`.
+fn arm_direction<T: Scalar>(
+    p1: Point<T>,
+    a2: Point<T>,
+    r1: T,
+    r2: T,
+    side: f64,
+) -> Option<Point<T>> {
+    let vx = a2.0 - p1.0;
+    let vy = a2.1 - p1.1;
+    let base_sq = vx.sqr() + vy.sqr();
+    if base_sq.value().lo <= MIN_BASE_SQ || r2.value().lo <= 0.0 {
+        return None;
+    }
+    let base = base_sq.sqrt_pos();
+    let ux = (vx / base).clamp_to(-1.0, 1.0);
+    let uy = (vy / base).clamp_to(-1.0, 1.0);
+    let c = ((r1.sqr() - r2.sqr() - base_sq) / (r2 * base).scale(2.0)).clamp_to(-1.0, 1.0);
+    let s = (T::point(1.0) - c.sqr()).sqrt_pos().scale(side);
+    Some((
+        (c * ux - s * uy).clamp_to(-1.0, 1.0),
+        (c * uy + s * ux).clamp_to(-1.0, 1.0),
+    ))
+}
+
 /// The triangulation of the module docs over a scalar: the point and its assembly row.
 fn triangulate<T: Scalar>(p1: Point<T>, p2: Point<T>, r1: T, r2: T, side: f64) -> (Point<T>, T) {
     let vx = p2.0 - p1.0;
@@ -510,7 +658,11 @@ fn triangulate<T: Scalar>(p1: Point<T>, p2: Point<T>, r1: T, r2: T, side: f64) -
     let base_sq = (vx.sqr() + vy.sqr()).max_const(MIN_BASE_SQ);
     let r1_sq = r1.sqr();
     let alpha = T::point(0.5) + (r1_sq - r2.sqr()).scale(0.5) / base_sq;
-    let height_sq = r1_sq / base_sq - alpha.sqr();
+    // Q = r1^2/S - alpha^2 cancels badly; the same real number in Heron's product form,
+    // Q = ((r1 + r2)^2 - S) (S - (r1 - r2)^2) / (4 S^2), does not: both, intersected.
+    let heron =
+        ((r1 + r2).sqr() - base_sq) * (base_sq - (r1 - r2).sqr()) / base_sq.sqr().scale(4.0);
+    let height_sq = (r1_sq / base_sq - alpha.sqr()).meet(heron);
     let gamma = height_sq.sqrt_pos().scale(side);
     let x = p1.0 + alpha * vx - gamma * vy;
     let y = p1.1 + alpha * vy + gamma * vx;

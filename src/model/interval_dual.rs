@@ -60,6 +60,9 @@ pub trait Scalar:
     fn clamp_to(self, lo: f64, hi: f64) -> Self;
     /// `(sin u, cos u)` of an angle `u` in degrees.
     fn sin_cos_deg(self) -> (Self, Self);
+    /// The intersection of two enclosures of the same function (values and gradients); `self`
+    /// where they do not meet (which rounding can cause only for values both hold exactly).
+    fn meet(self, other: Self) -> Self;
 
     /// A point constant.
     fn point(value: f64) -> Self {
@@ -105,6 +108,10 @@ impl Scalar for Interval {
     fn sin_cos_deg(self) -> (Self, Self) {
         let radians = self.to_radians();
         (radians.sin(), radians.cos())
+    }
+    fn meet(self, other: Self) -> Self {
+        let both = self.intersect(other);
+        if both.is_empty() { self } else { both }
     }
 }
 
@@ -266,6 +273,12 @@ impl Scalar for Dual {
         let ds = self.map_g(|g| c * g.to_radians());
         let dc = self.map_g(|g| -(s * g.to_radians()));
         (Dual { v: s, g: ds }, Dual { v: c, g: dc })
+    }
+    fn meet(self, other: Self) -> Self {
+        Dual {
+            v: self.v.meet(other.v),
+            g: std::array::from_fn(|i| self.g[i].meet(other.g[i])),
+        }
     }
 }
 
