@@ -5,6 +5,9 @@
 //! sweep), and the interval gradient holds the exact Jacobian's gradient `2 J^T r`. Plus
 //! hand-made cases.
 
+// Lockstep loops index several enclosures and model values by one index.
+#![allow(clippy::needless_range_loop)]
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use steerbench::model::design::N_VARS;

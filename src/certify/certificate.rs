@@ -165,10 +165,10 @@ fn problems(
                     continue;
                 }
             }
-            if let Some(floor) = args.floor {
-                if settings.min_transmission_deg.unwrap_or(0.0) != floor {
-                    continue;
-                }
+            if let Some(floor) = args.floor
+                && settings.min_transmission_deg.unwrap_or(0.0) != floor
+            {
+                continue;
             }
         }
         if minimax && settings.alignment == Alignment::Toe {
@@ -263,7 +263,7 @@ fn certify_one(
     let start = std::time::Instant::now();
     let (outcome, samples, target) = if minimax {
         let mut bounder = Minimax::new(setup);
-        let incumbent = bounder.multistart(4, 2018);
+        let incumbent = bounder.multistart(2, 2018);
         let left = (seconds - start.elapsed().as_secs_f64()).max(0.0);
         let outcome = search(setup, &mut bounder, incumbent, left);
         (outcome, Some(bounder.samples.clone()), MINIMAX_GAP_DEG)

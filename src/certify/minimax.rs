@@ -459,24 +459,27 @@ impl Bounder for Minimax<'_> {
     ) -> Option<Incumbent> {
         let upper = best.map_or(f64::INFINITY, |b| b.value.hi);
         let mid = Setup::mid(x);
+        // The midpoint's dense sweep and a local run cost hundreds of bounds: only in the boxes
+        // the search marks for local runs.
+        if !local || self.local_runs >= 12 {
+            return None;
+        }
+        self.local_runs += 1;
         let mut candidates = Vec::new();
         let sweep = sweep_error::dense_sweep(&self.setup.objective, &mid);
         if sweep.penalty == 0.0 && sweep.max_abs_deg < upper - 1e-6 {
             candidates.push(mid);
         }
-        if local && self.local_runs < 24 {
-            self.local_runs += 1;
-            let z = self.setup.problem.free_part(&mid);
-            candidates.push(Self::local_run(self.setup, &z, 20_000));
-        }
+        let z = self.setup.problem.free_part(&mid);
+        candidates.push(Self::local_run(self.setup, &z, 10_000));
         let mut found: Option<Incumbent> = None;
         for design in candidates {
             let current = found.as_ref().map_or(upper, |f| f.value.hi);
-            if let Some((candidate, samples)) = Self::incumbent_at(self.setup, &design) {
-                if candidate.value.hi < current {
-                    self.add_samples(&samples);
-                    found = Some(candidate);
-                }
+            if let Some((candidate, samples)) = Self::incumbent_at(self.setup, &design)
+                && candidate.value.hi < current
+            {
+                self.add_samples(&samples);
+                found = Some(candidate);
             }
         }
         found

@@ -242,7 +242,7 @@ pub fn search(
             break;
         }
         pops += 1;
-        if debug && pops % 20_000 == 0 {
+        if debug && pops.is_multiple_of(20_000) {
             eprintln!(
                 "pop {pops}: lower {:e} upper {upper:e} open {} box {:?}",
                 open.lower,
@@ -270,7 +270,7 @@ pub fn search(
         nodes[open.node as usize] = Node::Split(i as u8, ids[0], ids[1]);
         // Local runs from the boxes of least bound, at a thinning rate (pops 1, 2, 4, 8, ...,
         // then every 256th).
-        let local = pops.is_power_of_two() || pops % 256 == 0;
+        let local = pops.is_power_of_two() || pops.is_multiple_of(256);
         for (k, child) in [left, right].into_iter().enumerate() {
             boxes += 1;
             let (bound, split) = bounder.bound(&child);

@@ -178,6 +178,7 @@ impl Neg for Dual {
 
 impl Mul for Dual {
     type Output = Dual;
+    #[allow(clippy::suspicious_arithmetic_impl)] // the product rule
     fn mul(self, o: Dual) -> Dual {
         Dual {
             v: self.v * o.v,
@@ -188,6 +189,7 @@ impl Mul for Dual {
 
 impl Div for Dual {
     type Output = Dual;
+    #[allow(clippy::suspicious_arithmetic_impl)] // the quotient rule
     fn div(self, o: Dual) -> Dual {
         let v = self.v / o.v;
         Dual {
