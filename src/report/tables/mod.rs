@@ -2,16 +2,24 @@
 //! (`summary.md`) and a booktabs LaTeX fragment (`summary.tex`) from the same cells, with numbers
 //! at fixed significant digits. `summary.md` opens with `## Headline`; the per-configuration
 //! tables follow as an appendix. No table is wider than nine columns, so each fits a page.
+//!
+//! This file holds the cells, the headline, the best designs and the two documents; the
+//! per-configuration tables are [`scenario`], the blocks and tables they are written as
+//! [`document`].
+
+mod document;
+mod scenario;
 
 use super::analysis::{
-    Built, BuiltBox, GroupStats, LeftOut, Pairwise, ScenarioSummary, Summary, Test, Verdict,
-    find_pair, key_label, key_slug,
+    GroupStats, LeftOut, ScenarioSummary, Summary, Test, Verdict, find_pair, key_label,
 };
 use super::format::{configuration_label, sig};
 use super::stats::{self, PMethod};
 use super::{FAILED_RUN_PENALTY_DEG, Source, design_cells, design_columns, figures};
-use crate::experiment::records::RunRecord;
 use crate::model::Configuration;
+pub use document::tex_escape;
+use document::{Block, Table};
+use scenario::scenario_blocks;
 
 /// A rank statistic (a multiple of 1/2): an integer, or one decimal.
 pub fn half(x: f64) -> String {
@@ -181,6 +189,35 @@ fn preamble(summary: &Summary) -> Vec<String> {
          of an ok run there; runs within the error resolution of it reach it).",
         targets.join(", ")
     ));
+    lines.push(if summary.left_turns_only {
+        "Max structural error (max_err_deg): over the dense sweep of left turns, the only turns \
+         the objective covers."
+            .to_string()
+    } else {
+        "Max structural error (max_err_deg): over the dense sweeps of both turns the objective \
+         covers, the worse of left (max_err_left_deg) and right (max_err_right_deg); every \
+         ranking, median, target and trace here uses it."
+            .to_string()
+    });
+    // Folders are named by position, not path: the report reads the same wherever it is written.
+    let old: Vec<usize> = (0..summary.sources.len())
+        .filter(|&i| summary.sources[i].left_traces)
+        .collect();
+    if !old.is_empty() {
+        let which = if summary.sources.len() == 1 {
+            "this folder".to_string()
+        } else {
+            let numbers: Vec<String> = old.iter().map(|i| format!("folder {}", i + 1)).collect();
+            numbers.join(", ")
+        };
+        lines.push(format!(
+            "Written before max_err_deg covered both turns: {which}. Its runs' errors are read as \
+             the worse of its max_err_deg (then left turns alone) and max_err_right_deg, but its \
+             traces and anytime rows hold left-turn errors, so the hitting times, the convergence \
+             figures and the fixed-budget errors below budget see left turns alone: rerun it to \
+             measure them over both."
+        ));
+    }
     lines.push(format!(
         "Methods. Error statistics (median, IQR, {}-resample bootstrap 95 % CI of the median, \
          ChaCha8 seed {}) are over ok runs only, with the count beside them; F statistics over all \
@@ -461,422 +498,6 @@ fn figure(figures: &[String], file: &str, alt: &str) -> Option<Block> {
     })
 }
 
-/// One row per solver of a scenario: its label, then the cells `cells` makes of its statistics.
-fn solver_rows(
-    summary: &Summary,
-    s: &ScenarioSummary,
-    cells: impl Fn(&GroupStats) -> Vec<String>,
-) -> Vec<Vec<String>> {
-    s.groups
-        .iter()
-        .map(|g| {
-            let mut row = vec![shown(summary, &g.solver)];
-            row.extend(cells(g));
-            row
-        })
-        .collect()
-}
-
-/// The appendix tables of one configuration.
-fn scenario_blocks(summary: &Summary, s: &ScenarioSummary, figures: &[String]) -> Vec<Block> {
-    let label = key_label(&s.key);
-    let slug = key_slug(&s.key);
-    let mut blocks = vec![Block::Subsection(format!("Configuration t = {label}"))];
-    // A column of failed runs (the solver raised) only where there are some, in place of the F
-    // IQR (in stats.csv), so that the table keeps nine columns.
-    let any_failed = s.groups.iter().any(|g| g.failed > 0);
-    let mut header: Vec<String> = ["solver", "runs", "ok"].map(String::from).to_vec();
-    if any_failed {
-        header.push("failed".into());
-    }
-    // Likewise a column of unaligned runs only under alignment, where some are.
-    let any_unaligned = s.groups.iter().any(|g| g.unaligned > 0);
-    header.extend(["flipped", "unassembled"].map(String::from));
-    if any_unaligned {
-        header.push("unaligned".into());
-    }
-    header.extend(["below floor", "F median"].map(String::from));
-    let with_iqr = !any_failed && !any_unaligned;
-    if with_iqr {
-        header.push("F IQR".into());
-    }
-    header.push("F min".into());
-    blocks.push(Block::Table(Table {
-        caption: format!(
-            "Configuration {label}: run counts by status{} and the best objective F over all runs \
-             (median, {}min; the largest, often a failed run's, is in stats.csv).",
-            if any_failed {
-                " (failed: the solver raised, whatever its design's status; the other columns \
-                 count the rest, so that they add up to the runs)"
-            } else {
-                ""
-            },
-            if with_iqr {
-                "IQR of type-7 quartiles, "
-            } else {
-                ""
-            }
-        ),
-        label: format!("tab:counts-{slug}"),
-        header,
-        rows: solver_rows(summary, s, |g| {
-            let mut row = vec![g.runs.to_string(), g.ok.to_string()];
-            if any_failed {
-                row.push(g.failed.to_string());
-            }
-            row.extend([g.flipped.to_string(), g.unassembled.to_string()]);
-            if any_unaligned {
-                row.push(g.unaligned.to_string());
-            }
-            row.extend([g.below_floor.to_string(), sig(g.objective.median, 4)]);
-            if with_iqr {
-                row.push(sig(g.objective.iqr(), 3));
-            }
-            row.push(sig(g.objective.min, 4));
-            row
-        }),
-    }));
-    blocks.push(Block::Table(Table {
-        caption: format!(
-            "Configuration {label}: max structural error (degrees) over the ok runs only: median, \
-             95 % bootstrap CI of the median, IQR, min, max."
-        ),
-        label: format!("tab:error-{slug}"),
-        header: [
-            "solver",
-            "ok",
-            "err median",
-            "err 95% CI",
-            "err IQR",
-            "err min",
-            "err max",
-        ]
-        .map(String::from)
-        .to_vec(),
-        rows: solver_rows(summary, s, |g| {
-            vec![
-                format!("{}/{}", g.ok, g.runs),
-                sig(g.error.median, 4),
-                if g.ok == 0 {
-                    "—".into()
-                } else {
-                    format!("[{}, {}]", sig(g.error_ci.0, 3), sig(g.error_ci.1, 3))
-                },
-                sig(g.error.iqr(), 3),
-                sig(g.error.min, 4),
-                sig(g.error.max, 4),
-            ]
-        }),
-    }));
-    let mut header = vec!["solver".to_string()];
-    header.extend(
-        s.error_targets
-            .iter()
-            .map(|(l, _)| format!("success ≤ {l}")),
-    );
-    blocks.push(Block::Table(Table {
-        caption: format!(
-            "Configuration {label}: successes (final design ok and max error at most the target) \
-             out of the runs."
-        ),
-        label: format!("tab:success-{slug}"),
-        header,
-        rows: solver_rows(summary, s, |g| {
-            g.successes
-                .iter()
-                .map(|n| format!("{n}/{}", g.runs))
-                .collect()
-        }),
-    }));
-    let mut header = vec!["solver".to_string()];
-    header.extend(s.f_targets.iter().map(|(l, _)| format!("ERT {l}")));
-    header.push("evaluations used".into());
-    blocks.push(Block::Table(Table {
-        caption: format!(
-            "Configuration {label}: ERT (COCO aRT: evaluations of all runs until they first reach \
-             the target or stop, over the runs that reach it; ∞ when none does) at F targets \
-             {:?} decades above the best F seen here, rounded up to the anytime grid \
-             10^(k/8); exact first-hitting evaluations from anytime.csv; runs reaching the \
-             target in parentheses. The rule, the figures' too: {} (F is what every solver \
-             minimizes; whether its designs are usable is the success table's question). \
-             Evaluations used: median [min, max] over the runs (runs.csv), against the budget \
-             of {}; a solver that stops early spends less, the runs stopped before the budget \
-             after a semicolon.",
-            super::analysis::F_TARGET_DECADES,
-            super::analysis::F_TARGET_RULE,
-            sig(summary.budget as f64, 3)
-        ),
-        label: format!("tab:ert-{slug}"),
-        header,
-        rows: solver_rows(summary, s, |g| {
-            let mut row: Vec<String> = g
-                .ert
-                .iter()
-                .zip(&g.f_hits)
-                .map(|(e, n)| format!("{} ({n}/{})", sig(*e, 3), g.runs))
-                .collect();
-            row.push(evaluations_cell(g));
-            row
-        }),
-    }));
-    let [convergence, ecdf, ert, fixed_budget] =
-        figures::SCENARIO_FIGURES.map(|prefix| figures::scenario_file(prefix, &s.key));
-    blocks.extend(figure(
-        figures,
-        &ert,
-        &format!("ERT against the F target, t = {label}"),
-    ));
-    blocks.extend(figure(
-        figures,
-        &ecdf,
-        &format!("Runtime ECDF over 50 F targets, t = {label}"),
-    ));
-    let mut header = vec!["solver".to_string()];
-    let last = summary.budgets.len().saturating_sub(1);
-    header.extend(summary.budgets.iter().enumerate().map(|(j, b)| {
-        if j == last {
-            format!("err at end ({})", sig(*b as f64, 3))
-        } else {
-            format!("err at {}", sig(*b as f64, 3))
-        }
-    }));
-    blocks.push(Block::Table(Table {
-        caption: format!(
-            "Configuration {label}: fixed budgets: median max structural error (degrees) over \
-             the runs whose design at that budget is ok, with their count. Before the budget \
-             the design is the best-so-far (lowest F) one (anytime.csv); at the end, and at a \
-             budget a run stopped before, the run's result as runs.csv records it (a chain's \
-             last stage's, a minimax solver's preferred design), also where its last step \
-             overshot the budget by a few evaluations."
-        ),
-        label: format!("tab:budget-{slug}"),
-        header,
-        rows: solver_rows(summary, s, |g| {
-            g.at_budget
-                .iter()
-                .map(|c| format!("{} ({}/{})", sig(c.median_err, 4), c.ok, c.runs))
-                .collect()
-        }),
-    }));
-    blocks.extend(figure(
-        figures,
-        &fixed_budget,
-        &format!("Max structural error of the best-so-far design at fixed budgets, t = {label}"),
-    ));
-    blocks.extend(figure(
-        figures,
-        &convergence,
-        &format!("Best-so-far max structural error against evaluations, t = {label}"),
-    ));
-    blocks.push(verdicts_table(
-        format!(
-            "Configuration {label}: pairwise verdicts (a_better: A has lower scores; \
-             not_comparable: a solver without an ok run, nothing tested)."
-        ),
-        format!("tab:verdicts-{slug}"),
-        "median err",
-        &s.pairs,
-    ));
-    blocks.push(tests_table(
-        format!(
-            "Configuration {label}: the tests behind the verdicts: Wilcoxon signed-rank (paired \
-             by replicate seed; V = W+ of A - B, tied pairs dropped) or Mann–Whitney U (U of A); \
-             p from the complete permutation distribution given the ties unless marked (MC: \
-             Monte Carlo ± its standard error; normal: the normal approximation); \
-             Holm-adjusted within the configuration; Hodges–Lehmann estimate of A - B (degrees, \
-             paired); A12 above 0.5 favours A."
-        ),
-        format!("tab:tests-{slug}"),
-        &s.pairs,
-    ));
-    if let (Some(built), Some(bx)) = (&s.built, &summary.built_box) {
-        blocks.extend(built_blocks(summary, s, built, bx, figures));
-    }
-    blocks
-}
-
-/// The pairwise verdicts of `pairs`, their medians headed `median` (`median err A`).
-fn verdicts_table(caption: String, label: String, median: &str, pairs: &[Pairwise]) -> Block {
-    let mut header: Vec<String> = ["A", "B", "ok A", "ok B"].map(String::from).to_vec();
-    header.extend([
-        format!("{median} A"),
-        format!("{median} B"),
-        "verdict".into(),
-    ]);
-    Block::Table(Table {
-        caption,
-        label,
-        header,
-        rows: pairs.iter().map(verdict_row).collect(),
-    })
-}
-
-/// The tests behind the verdicts of `pairs`.
-fn tests_table(caption: String, label: String, pairs: &[Pairwise]) -> Block {
-    Block::Table(Table {
-        caption,
-        label,
-        header: [
-            "A",
-            "B",
-            "test",
-            "n",
-            "statistic",
-            "p",
-            "p (Holm)",
-            "HL A-B",
-            "A12",
-        ]
-        .map(String::from)
-        .to_vec(),
-        rows: pairs.iter().map(test_row).collect(),
-    })
-}
-
-/// How the designs of one scenario hold when built: per solver its best and median designs with
-/// their tolerance columns, the worst-case figure, and the worst-case comparisons.
-fn built_blocks(
-    summary: &Summary,
-    s: &ScenarioSummary,
-    built: &Built,
-    bx: &BuiltBox,
-    figures: &[String],
-) -> Vec<Block> {
-    let label = key_label(&s.key);
-    let slug = key_slug(&s.key);
-    let deg = |x: Option<f64>| x.map_or_else(|| "—".to_string(), |x| sig(x, 4));
-    let design = |name: &str, run: &Option<RunRecord>| -> Vec<String> {
-        let mut cells = vec![name.to_string()];
-        match run {
-            None => cells.extend(std::iter::repeat_n("—".to_string(), 5)),
-            Some(r) => cells.extend([
-                r.replicate.to_string(),
-                sig(r.max_err_deg, 4),
-                deg(r.tol_nominal_err_deg),
-                deg(r.tol_worst_err_deg),
-                deg(r.tol_p95_err_deg),
-            ]),
-        }
-        cells
-    };
-    let rows = built
-        .groups
-        .iter()
-        .flat_map(|g| {
-            [("best", &g.best), ("median", &g.median)].map(|(name, run)| {
-                let mut row = vec![
-                    shown(summary, &g.solver),
-                    format!("{}/{}", g.analysed, g.runs),
-                    sig(g.median_worst, 4),
-                ];
-                row.extend(design(name, run));
-                row
-            })
-        })
-        .collect();
-    let samples = match bx {
-        BuiltBox::Stated(t) => format!(" of {} samples", t.samples),
-        _ => String::new(),
-    };
-    let bx_label = bx.label();
-    let mut blocks = vec![Block::Table(Table {
-        caption: format!(
-            "Configuration {label}: how the designs hold when built, over the tolerance box \
-             {bx_label} ({}; docs/tolerance.md). Per solver, its best design (the \
-             ok run the report ranks first: lowest score, then F) and its median design (the \
-             lower median of its ok runs in that order: of n, the one at (n - 1) / 2 from 0), \
-             each with its max err as designed (max_err_deg), built (the built linkage at the \
-             nominal dimensions, tol_nominal_err_deg), worst case (the largest max error found \
-             over the box, tol_worst_err_deg) and p95 (the Monte Carlo 95th percentile{samples}, \
-             tol_p95_err_deg); ok analysed: the ok runs whose design was analysed, out of the \
-             runs; median worst case: over them. Degrees.",
-            bx.adjustment()
-        ),
-        label: format!("tab:built-{slug}"),
-        header: [
-            "solver",
-            "ok analysed",
-            "median worst case",
-            "design",
-            "replicate",
-            "max err",
-            "built",
-            "worst case",
-            "p95",
-        ]
-        .map(String::from)
-        .to_vec(),
-        rows,
-    })];
-    blocks.extend(figure(
-        figures,
-        &figures::scenario_file(figures::TOLERANCE_FIGURE, &s.key),
-        &format!("Worst case when built against the error built exactly and aligned, t = {label}"),
-    ));
-    blocks.push(verdicts_table(
-        format!(
-            "Configuration {label}: pairwise verdicts on the worst case when built over \
-             {bx_label}: tol_worst_err_deg of an ok run, {FAILED_RUN_PENALTY_DEG} for a failed \
-             one, tied, tested and Holm-adjusted (within the configuration, a family apart from \
-             the error's) as the scores are; ok: the ok runs analysed (a_better: A's worst cases \
-             are lower; not_comparable: a solver without an analysed ok run, or with an ok run \
-             not analysed)."
-        ),
-        format!("tab:built-verdicts-{slug}"),
-        "median worst",
-        &built.pairs,
-    ));
-    blocks.push(tests_table(
-        format!(
-            "Configuration {label}: the tests behind the worst-case verdicts, as for the scores \
-             (Hodges–Lehmann estimate of A - B in degrees of worst case)."
-        ),
-        format!("tab:built-tests-{slug}"),
-        &built.pairs,
-    ));
-    blocks
-}
-
-/// The cells of a verdict row.
-fn verdict_row(c: &Pairwise) -> Vec<String> {
-    vec![
-        c.a.clone(),
-        c.b.clone(),
-        format!("{}/{}", c.ok_a.0, c.ok_a.1),
-        format!("{}/{}", c.ok_b.0, c.ok_b.1),
-        sig(c.median_a, 4),
-        sig(c.median_b, 4),
-        c.verdict_label(),
-    ]
-}
-
-/// The cells of a test row.
-fn test_row(c: &Pairwise) -> Vec<String> {
-    let dash = || "—".to_string();
-    let (name, n, statistic) = match c.test {
-        Some(Test::Wilcoxon(w)) => ("Wilcoxon".to_string(), w.n.to_string(), half(w.w_plus)),
-        Some(Test::MannWhitney(m)) => (
-            "Mann–Whitney".to_string(),
-            format!("{}+{}", m.n1, m.n2),
-            half(m.u1),
-        ),
-        None => (dash(), dash(), dash()),
-    };
-    vec![
-        c.a.clone(),
-        c.b.clone(),
-        name,
-        n,
-        statistic,
-        c.test.as_ref().map_or_else(dash, p_cell),
-        c.p_holm.map_or_else(dash, |p| sig(p, 3)),
-        c.hodges_lehmann.map_or_else(dash, |h| sig(h, 3)),
-        c.a12.map_or_else(dash, |a| {
-            format!("{} ({})", sig(a, 3), stats::a12_magnitude(a))
-        }),
-    ]
-}
-
 /// The best-design tables (the paper's Table 2 analogue), split in two to fit a page.
 fn best_blocks(summary: &Summary, figures: &[String]) -> Vec<Block> {
     let mut mechanisms: Vec<crate::model::Mechanism> =
@@ -1038,103 +659,6 @@ pub fn latex(summary: &Summary) -> String {
             Block::Text(text) => out.push_str(&format!("{}\n\n", tex_escape(&text))),
             Block::Table(table) => out.push_str(&table.latex()),
             Block::Figure { .. } => {}
-        }
-    }
-    out
-}
-
-/// A piece of the document.
-enum Block {
-    Section(String),
-    Subsection(String),
-    Text(String),
-    Table(Table),
-    /// An image of `figures/<file>` (Markdown only).
-    Figure {
-        file: String,
-        alt: String,
-    },
-}
-
-/// A table as cells.
-struct Table {
-    caption: String,
-    label: String,
-    header: Vec<String>,
-    rows: Vec<Vec<String>>,
-}
-
-impl Table {
-    fn markdown(&self) -> String {
-        let mut out = format!("{}\n\n", self.caption);
-        let line = |cells: &[String]| format!("| {} |\n", cells.join(" | "));
-        out.push_str(&line(&self.header));
-        let align: Vec<String> = self
-            .header
-            .iter()
-            .enumerate()
-            .map(|(i, _)| if i == 0 { ":--" } else { "--:" }.to_string())
-            .collect();
-        out.push_str(&line(&align));
-        if self.rows.is_empty() {
-            let mut empty = vec!["(none)".to_string()];
-            empty.resize(self.header.len(), String::new());
-            out.push_str(&line(&empty));
-        }
-        for row in &self.rows {
-            out.push_str(&line(row));
-        }
-        out.push('\n');
-        out
-    }
-
-    fn latex(&self) -> String {
-        let columns: String = std::iter::once('l')
-            .chain(std::iter::repeat_n(
-                'r',
-                self.header.len().saturating_sub(1),
-            ))
-            .collect();
-        let line = |cells: &[String]| {
-            let escaped: Vec<String> = cells.iter().map(|c| tex_escape(c)).collect();
-            format!("{} \\\\\n", escaped.join(" & "))
-        };
-        let mut out = String::from("\\begin{table}[htbp]\n\\centering\n\\scriptsize\n");
-        out.push_str(&format!("\\caption{{{}}}\n", tex_escape(&self.caption)));
-        out.push_str(&format!("\\label{{{}}}\n", self.label));
-        out.push_str(&format!("\\begin{{tabular}}{{{columns}}}\n\\toprule\n"));
-        out.push_str(&line(&self.header));
-        out.push_str("\\midrule\n");
-        for row in &self.rows {
-            out.push_str(&line(row));
-        }
-        out.push_str("\\bottomrule\n\\end{tabular}\n\\end{table}\n\n");
-        out
-    }
-}
-
-/// Text made safe for LaTeX: its special characters escaped and the report's few Unicode symbols
-/// written as math.
-pub fn tex_escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for ch in text.chars() {
-        match ch {
-            '\\' => out.push_str("\\textbackslash{}"),
-            '&' | '%' | '$' | '#' | '_' | '{' | '}' => {
-                out.push('\\');
-                out.push(ch);
-            }
-            '~' => out.push_str("\\textasciitilde{}"),
-            '^' => out.push_str("\\textasciicircum{}"),
-            '`' => {}
-            '°' => out.push_str("$^\\circ$"),
-            '∞' => out.push_str("$\\infty$"),
-            '≤' => out.push_str("$\\le$"),
-            '–' => out.push_str("--"),
-            '—' => out.push_str("---"),
-            '<' => out.push_str("$<$"),
-            '>' => out.push_str("$>$"),
-            _ => out.push(ch),
         }
     }
     out

@@ -5,249 +5,27 @@
 //!
 //! Everything meant for standard output is assembled into one string and written by [`emit`], so
 //! a reader that closes the pipe early (`| head`) ends the output quietly instead of a panic.
+//!
+//! This file holds the entry points, the failures and the bodies of the subcommands; their
+//! arguments are [`args`], `evaluate` is [`evaluate`](mod@evaluate).
+
+mod args;
+mod evaluate;
 
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::Parser;
 
-use crate::experiment::manifest::{self, ReportSettings};
+use self::args::{Cli, Command, ExportFormat, ResolutionFlags};
+use self::evaluate::evaluate;
+use crate::experiment::manifest;
 use crate::experiment::plan::Shard;
+use crate::experiment::records::RunRecord;
 use crate::experiment::runner::{self, RunError, RunOptions};
-use crate::model::design::parse_values;
-use crate::model::tolerance;
-
-use crate::model::{
-    Alignment, Configuration, Mechanism, Objective, ObjectiveSettings, Status, Vehicle, metrics,
-};
-
-#[derive(Parser)]
-#[command(
-    name = "steerbench",
-    version,
-    about = "Steering linkage synthesis benchmark in natural coordinates (`steerbench mechanisms` lists the mechanisms)"
-)]
-struct Cli {
-    #[command(subcommand)]
-    command: Option<Command>,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Certify the global optimum of a manifest's problem by interval branch and bound (docs/certify.md).
-    Certify(crate::certify::certificate::CertifyArgs),
-    /// List the registered mechanisms: name, variables with default bounds, signs, description.
-    Mechanisms,
-    /// Evaluate one design: the objective and the metrics of docs/metrics.md as a CSV header and row.
-    Evaluate {
-        /// The design in the mechanism's variables, comma-separated (cm, degrees for angles;
-        /// `steerbench mechanisms` lists each mechanism's).
-        #[arg(long, allow_hyphen_values = true)]
-        design: String,
-        /// The assembly configuration, one sign -1 or +1 per branch of the mechanism
-        /// (`steerbench mechanisms` says how many) [default: every sign -1].
-        #[arg(long, allow_hyphen_values = true)]
-        config: Option<String>,
-        /// The mechanism, by name (`steerbench mechanisms` lists them) [default: the manifest's,
-        /// else the paper's six-bar].
-        #[arg(long)]
-        mechanism: Option<String>,
-        /// Take the vehicle and objective settings (and the bounds warned about) from this
-        /// manifest.
-        #[arg(long)]
-        manifest: Option<PathBuf>,
-        /// Add the tolerance analysis of the built linkage (docs/model.md#built-dimensions):
-        /// every length within LENGTH cm and every arm angle within ANGLE degrees, the toe
-        /// re-set; seeded Monte Carlo of 1000 samples.
-        #[arg(long, value_name = "LENGTH,ANGLE")]
-        tolerance: Option<String>,
-        /// Assemble the design as an alignment shop does: `toe` re-sets the adjustable tie rod so
-        /// the wheels are parallel straight ahead (docs/model.md#alignment) [default: the
-        /// manifest's, else none].
-        #[arg(long, value_parser = ["none", "toe"])]
-        alignment: Option<String>,
-        /// The Monte Carlo seed of --tolerance.
-        #[arg(long, default_value_t = 2018)]
-        seed: u64,
-    },
-    /// Design a steering linkage for a vehicle, no manifest needed: every configuration of each
-    /// mechanism on a few seeds with the best pipeline, then a design sheet (design.md), the
-    /// report's figures and the manifest that reproduces it, in --out.
-    Design {
-        /// Wheelbase, with its unit: 260cm, 2.6m, 2600mm, 102in (plain numbers are cm).
-        #[arg(long)]
-        wheelbase: String,
-        /// Track (kingpin to kingpin), with its unit; the design sheet uses this unit.
-        #[arg(long)]
-        track: String,
-        /// The mechanisms to consider, comma-separated (`steerbench mechanisms`) [default: all].
-        #[arg(long)]
-        mechanism: Option<String>,
-        /// The least transmission angle allowed (degrees; 0 for none).
-        #[arg(long, default_value_t = 35.0)]
-        floor: f64,
-        /// How the linkage is assembled: toe (the adjustable tie rod re-set so the wheels are
-        /// parallel straight ahead) or none (as designed).
-        #[arg(long, default_value = "toe", value_parser = ["none", "toe"])]
-        alignment: String,
-        /// The largest inner (left) wheel angle (degrees).
-        #[arg(long, default_value_t = 40.0)]
-        max_inner: f64,
-        /// Seeds per configuration.
-        #[arg(long, default_value_t = 5)]
-        seeds: u64,
-        /// Evaluations per run.
-        #[arg(long, default_value_t = 100_000)]
-        budget: u64,
-        /// The folder to write (must not hold anything but an earlier design, which --force
-        /// replaces).
-        #[arg(long, default_value = "design")]
-        out: PathBuf,
-        /// Worker threads [default: all cores].
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Replace an earlier design in --out.
-        #[arg(long)]
-        force: bool,
-    },
-    /// Run a manifest's experiment into a results folder (default results/<name>/).
-    Run {
-        /// The manifest (TOML, docs/manifest.md).
-        manifest: PathBuf,
-        /// The results folder.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Worker threads, at least 1 (more than the cores only share them) [default: one per core]; results do not
-        /// depend on it.
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Run only the K-th of N disjoint parts of the plan, e.g. 2/4.
-        #[arg(long)]
-        shard: Option<String>,
-        /// Continue an interrupted results folder of the same manifest.
-        #[arg(long, conflicts_with = "force")]
-        resume: bool,
-        /// Replace the results in an existing folder.
-        #[arg(long)]
-        force: bool,
-        /// Resume a folder written by another steerbench version or commit (both are recorded).
-        #[arg(long)]
-        allow_mixed_versions: bool,
-        /// Stop after this many runs as if interrupted (for testing --resume).
-        #[arg(long, hide = true)]
-        stop_after: Option<usize>,
-    },
-    /// Regenerate summary.md, summary.tex, stats.csv, comparisons.csv and figures/*.svg from
-    /// the CSV of one results folder (into it) or of several sharing a problem (into --out).
-    Report {
-        /// Results folders.
-        #[arg(required = true)]
-        dirs: Vec<PathBuf>,
-        /// Where to write (default: the folder itself; required for several).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        #[command(flatten)]
-        resolution: ResolutionFlags,
-        /// Figs. 5–7: the configuration t1,t2,t3 (default -1,-1,-1).
-        #[arg(long, allow_hyphen_values = true)]
-        config: Option<String>,
-        /// Figs. 5–7: the solver (default: the best median there).
-        #[arg(long)]
-        solver: Option<String>,
-        /// Figs. 5–7: the replicate (default: the solver's median run).
-        #[arg(long)]
-        replicate: Option<u64>,
-    },
-    /// Export a results folder for IOHanalyzer and iohinspector (docs/results-folder.md).
-    Export {
-        /// A results folder.
-        dir: PathBuf,
-        /// The format (only `iohprofiler`).
-        #[arg(long, value_enum)]
-        format: ExportFormat,
-        /// The folder to write (must not exist or be empty).
-        #[arg(long)]
-        out: PathBuf,
-    },
-    /// Compare two solvers configuration by configuration: of one folder (--solvers A,B) or A of
-    /// DIR_A against B of DIR_B.
-    Compare {
-        /// One results folder, or two (DIR_A DIR_B) sharing a problem.
-        #[arg(required = true, num_args = 1..=2)]
-        dirs: Vec<PathBuf>,
-        /// The two solver labels, A,B (optional across folders holding one solver each).
-        #[arg(long, value_delimiter = ',', num_args = 1)]
-        solvers: Vec<String>,
-        #[command(flatten)]
-        resolution: ResolutionFlags,
-    },
-    /// Combine the shard folders of one manifest into what an unsharded run writes.
-    Merge {
-        /// The merged results folder.
-        #[arg(long)]
-        out: PathBuf,
-        /// Replace the results in an existing folder.
-        #[arg(long)]
-        force: bool,
-        /// Merge shards written by different steerbench versions or commits (all are recorded).
-        #[arg(long)]
-        allow_mixed_versions: bool,
-        /// The shard folders.
-        #[arg(required = true)]
-        shards: Vec<PathBuf>,
-    },
-}
-
-/// The resolutions at which scores tie, overriding the manifest's `[report]`.
-#[derive(clap::Args)]
-struct ResolutionFlags {
-    /// Structural errors within this many degrees tie (default: manifest, else 1e-6).
-    #[arg(long)]
-    error_resolution_deg: Option<f64>,
-    /// Objective values within this relative difference tie (default: manifest, else 1e-9).
-    #[arg(long)]
-    objective_resolution: Option<f64>,
-}
-
-impl ResolutionFlags {
-    /// The settings of `dirs[0]`'s manifest with the flags applied, or `None` without flags.
-    fn settings(&self, first: &Path) -> Result<Option<ReportSettings>, Failure> {
-        if self.error_resolution_deg.is_none() && self.objective_resolution.is_none() {
-            return Ok(None);
-        }
-        for (flag, value) in [
-            ("--error-resolution-deg", self.error_resolution_deg),
-            ("--objective-resolution", self.objective_resolution),
-        ] {
-            if let Some(v) = value
-                && !(v.is_finite() && v >= 0.0)
-            {
-                return Err(Failure::input(format!(
-                    "{flag}: {v} must be a finite non-negative number"
-                )));
-            }
-        }
-        let manifest = manifest::load(&first.join("manifest.toml"))
-            .map_err(|e| Failure::input(e.to_string()))?;
-        let mut settings = manifest.report;
-        if let Some(v) = self.error_resolution_deg {
-            settings.error_resolution_deg = v;
-        }
-        if let Some(v) = self.objective_resolution {
-            settings.objective_resolution = v;
-        }
-        Ok(Some(settings))
-    }
-}
-
-/// Export formats.
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum ExportFormat {
-    /// IOHprofiler's JSON format (IOHanalyzer, iohinspector).
-    Iohprofiler,
-}
+use crate::model::{Alignment, Mechanism, Status, Vehicle};
 
 /// A failure and its exit status.
 struct Failure {
@@ -358,6 +136,7 @@ where
         Some(Command::Design {
             wheelbase,
             track,
+            kingpin_offset,
             mechanism,
             floor,
             alignment,
@@ -368,7 +147,7 @@ where
             threads,
             force,
         }) => design(
-            (&wheelbase, &track, max_inner),
+            (&wheelbase, (&track, kingpin_offset.as_deref()), max_inner),
             mechanism.as_deref(),
             (floor, &alignment),
             (seeds, budget),
@@ -412,7 +191,7 @@ where
 /// `steerbench design`: the request's manifest (experiment::design), its runs into `out/runs`,
 /// their report, and the design sheet (report::design_sheet) read from the CSV.
 fn design(
-    (wheelbase, track, max_inner): (&str, &str, f64),
+    (wheelbase, (track, kingpin_offset), max_inner): (&str, (&str, Option<&str>), f64),
     mechanisms: Option<&str>,
     (floor, alignment): (f64, &str),
     (seeds, budget): (u64, u64),
@@ -424,6 +203,21 @@ fn design(
     let (wheelbase, _) =
         parse_length(wheelbase).map_err(|e| Failure::input(format!("--wheelbase: {e}")))?;
     let (track, unit) = parse_length(track).map_err(|e| Failure::input(format!("--track: {e}")))?;
+    let kingpin_offset = match kingpin_offset {
+        None => 0.0,
+        Some(text) => {
+            let (offset, _) =
+                parse_length(text).map_err(|e| Failure::input(format!("--kingpin-offset: {e}")))?;
+            if 2.0 * offset >= track {
+                return Err(Failure::input(format!(
+                    "--kingpin-offset: {text} leaves no room between the kingpins of a {:.4} cm \
+                     track (the kingpins stand track - 2 offset apart)",
+                    track
+                )));
+            }
+            offset
+        }
+    };
     let mechanisms = match mechanisms {
         None => Mechanism::all(),
         Some(list) => list
@@ -445,11 +239,12 @@ fn design(
     }
     let request = DesignRequest {
         vehicle: Vehicle {
-            track,
+            track: track - 2.0 * kingpin_offset,
             wheelbase,
             max_inner_deg: max_inner,
             ..Vehicle::default()
         },
+        kingpin_offset_cm: kingpin_offset,
         mechanisms,
         floor_deg: (floor > 0.0).then_some(floor),
         alignment: Alignment::parse(alignment).expect("clap checks the spelling"),
@@ -650,10 +445,26 @@ fn summary_text(manifest: &manifest::Manifest, summary: &runner::Summary) -> Str
             summary.evaluations as f64 / seconds.max(1e-9)
         )
     };
-    text.push_str("best max structural error per solver (status ok, over all configurations):\n");
+    let turns = manifest.objective.turns;
+    text.push_str(&format!(
+        "best max structural error per solver (status ok, over all configurations, {}):\n",
+        match turns {
+            crate::model::Turns::Left => "left turns",
+            crate::model::Turns::Both => "the worse of both turns",
+        }
+    ));
+    // Records resumed from a folder written before max_err_deg covered both turns, read as today's.
+    let records: Vec<RunRecord> = summary
+        .records
+        .iter()
+        .cloned()
+        .map(|mut r| {
+            r.upgrade_turns(turns);
+            r
+        })
+        .collect();
     for spec in manifest.standalone_solvers().map(|i| &manifest.solvers[i]) {
-        let best = summary
-            .records
+        let best = records
             .iter()
             .filter(|r| r.solver == spec.name && r.status == Status::Ok)
             .min_by(|a, b| a.max_err_deg.total_cmp(&b.max_err_deg));
@@ -781,131 +592,4 @@ fn merge(
         shards.len(),
         out.display()
     ))
-}
-
-fn evaluate(
-    design: &str,
-    config: Option<&str>,
-    mechanism: Option<&str>,
-    manifest: Option<PathBuf>,
-    tolerance: Option<(&str, u64)>,
-    alignment: Option<&str>,
-) -> Result<(), Failure> {
-    let tolerance = tolerance
-        .map(|(text, seed)| parse_tolerance(text).map(|t| (t, seed)))
-        .transpose()
-        .map_err(|e| Failure::input(format!("--tolerance: {e}")))?;
-    let manifest = match manifest {
-        Some(path) => Some(manifest::load(&path).map_err(|e| Failure::input(e.to_string()))?),
-        None => None,
-    };
-    let mechanism = match mechanism {
-        Some(name) => Mechanism::from_name(name).ok_or_else(|| {
-            Failure::input(format!("--mechanism: {}", Mechanism::unknown_message(name)))
-        })?,
-        None => manifest.as_ref().map_or(Mechanism::PAPER, |m| m.mechanism),
-    };
-    if let Some(m) = &manifest
-        && !m.mechanisms().contains(&mechanism)
-    {
-        return Err(Failure::input(format!(
-            "--mechanism: {mechanism} is not a mechanism of the manifest ({})",
-            m.mechanisms()
-                .iter()
-                .map(|m| m.name())
-                .collect::<Vec<_>>()
-                .join(", ")
-        )));
-    }
-    let names = mechanism.variable_names();
-    let values =
-        parse_values(design, &names).map_err(|e| Failure::input(format!("--design: {e}")))?;
-    let x = mechanism.design_of(&values);
-    let configuration = match config {
-        Some(config) => Configuration::parse(mechanism, config),
-        None => Configuration::parse(mechanism, &vec!["-1"; mechanism.sign_count()].join(",")),
-    }
-    .map_err(|e| Failure::input(format!("--config: {e}")))?;
-    let (vehicle, mut settings, bounds, mut fixed) = match &manifest {
-        Some(m) => (
-            m.vehicle,
-            m.objective,
-            m.bounds_of(mechanism),
-            m.fixed_of(mechanism),
-        ),
-        None => (
-            Vehicle::default(),
-            ObjectiveSettings::default(),
-            manifest::Bounds::of(mechanism, &Vehicle::default()),
-            Default::default(),
-        ),
-    };
-    if let Some(text) = alignment {
-        let asked = Alignment::parse(text).expect("clap checks the spelling");
-        if manifest.is_some() && asked != settings.alignment {
-            return Err(Failure::input(format!(
-                "--alignment {text}: the manifest says alignment = \"{}\"; give one of them",
-                settings.alignment.as_str()
-            )));
-        }
-        settings.alignment = asked;
-    }
-    if let Some(i) = manifest::solved_by_alignment(&settings, mechanism) {
-        fixed.remove(&i);
-        eprintln!(
-            "note: --design: {} is solved by alignment (the adjustable tie rod); the value given \
-             is not used",
-            crate::model::VARIABLE_NAMES[i]
-        );
-    }
-    let notes = manifest::check_design(&x, mechanism, &bounds, &fixed)
-        .map_err(|e| Failure::input(format!("--design: {e}")))?;
-    for note in notes {
-        eprintln!("note: --design: {note} (evaluated all the same; optimization stays in bounds)");
-    }
-    // The manifest's [tolerance] gives the samples and the adjustment (its runs' analysis, so a
-    // run's seed repeats its columns exactly); --tolerance the half-widths.
-    let table = manifest.as_ref().and_then(|m| m.tolerance);
-    let tolerance = tolerance.map(|(t, seed)| (t.with_settings_of(table), seed));
-    let objective = Objective::new(vehicle, &settings, configuration);
-    let metrics = metrics::evaluate(&objective, &x, settings.sweep_points);
-    let mut writer = csv::Writer::from_writer(Vec::new());
-    writer
-        .serialize(metrics)
-        .map_err(|e| Failure::io(format!("formatting the row: {e}")))?;
-    let bytes = writer
-        .into_inner()
-        .map_err(|e| Failure::io(format!("formatting the row: {e}")))?;
-    let mut text = String::from_utf8_lossy(&bytes).into_owned();
-    if settings.alignment == Alignment::Toe {
-        let (header, row) = text.trim_end().split_once('\n').unwrap_or_default();
-        text = format!(
-            "{header},aligned_tie_rod\n{row},{}\n",
-            objective.aligned_rod_length(&x)
-        );
-    }
-    if let Some((tolerance, seed)) = tolerance {
-        let clock = std::time::Instant::now();
-        let report = tolerance::analyse(&objective, &x, &tolerance, seed);
-        let ms = clock.elapsed().as_secs_f64() * 1e3;
-        let columns = report.columns(ms);
-        let mut lines = text.lines().map(str::to_string).collect::<Vec<_>>();
-        for (name, value) in columns {
-            lines[0].push_str(&format!(",{name}"));
-            lines[1].push_str(&format!(",{value}"));
-        }
-        text = format!("{}\n{}\n", lines[0], lines[1]);
-    }
-    emit(&text)
-}
-
-/// `LENGTH,ANGLE` of `--tolerance`: two finite non-negative numbers.
-fn parse_tolerance(text: &str) -> Result<tolerance::Tolerance, String> {
-    let values = parse_values(text, &["LENGTH", "ANGLE"])?;
-    if values.iter().any(|&v| v < 0.0) {
-        return Err(format!(
-            "{text:?}: a tolerance is a non-negative half-width"
-        ));
-    }
-    Ok(tolerance::Tolerance::new(values[0], values[1]))
 }
