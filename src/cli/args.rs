@@ -21,6 +21,8 @@ pub(super) struct Cli {
 
 #[derive(Subcommand)]
 pub(super) enum Command {
+    /// Certify the global optimum of a manifest's problem by interval branch and bound (docs/certify.md).
+    Certify(crate::certify::certificate::CertifyArgs),
     /// List the registered mechanisms: name, variables with default bounds, signs, description.
     Mechanisms,
     /// Evaluate one design: the objective and the metrics of docs/metrics.md as a CSV header and row.
