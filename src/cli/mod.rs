@@ -131,6 +131,7 @@ where
             replicate,
         }) => figure_choice(config.as_deref(), solver, replicate)
             .and_then(|choice| report(&dirs, out, &resolution, &choice)),
+        Some(Command::Certify(args)) => return crate::certify::certificate::main(&args),
         Some(Command::Mechanisms) => emit(&mechanisms_text()),
         Some(Command::Design {
             wheelbase,
