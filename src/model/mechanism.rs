@@ -23,6 +23,9 @@
 //! - an independent reference chain, written as plainly as the paper writes eqs. 5–8, that the
 //!   fast chain is tested against.
 
+// Lane loops index several arrays in lockstep; iterators over one of them would hide that.
+#![allow(clippy::needless_range_loop)]
+
 use std::cmp::Ordering;
 use std::hash::{Hash, Hasher};
 
@@ -119,6 +122,93 @@ pub trait MechanismModel: Send + Sync + 'static {
         t: [f64; MAX_SIGNS],
         c1: Vector2<f64>,
     ) -> (Vector2<f64>, [f64; MAX_ROWS]);
+
+    /// The two sums of eq. 12 over the precision points of `terms` on `linkage`: `(sum_k f_k^2,
+    /// P)`. Provided, and best left so: its body, [`objective_sums`], is compiled for each
+    /// mechanism with its [`chain_lanes`](Self::chain_lanes) inlined, so that the objective makes
+    /// one dynamic call per evaluation, not one per [`LANES`] points.
+    fn objective_sums(&self, linkage: &Linkage, terms: &ObjectiveTerms<'_>) -> (f64, f64) {
+        objective_sums(self, linkage, terms)
+    }
+}
+
+/// [`LANES`] precision points of the objective: their sines, cosines and weights (1, or 0 for
+/// padding).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PrecisionLanes {
+    /// `sin delta_i,k`.
+    pub sin: [f64; LANES],
+    /// `cos delta_i,k`.
+    pub cos: [f64; LANES],
+    /// 1, or 0 for a padding lane.
+    pub weight: [f64; LANES],
+}
+
+/// What the sums of eq. 12 read besides the linkage ([`MechanismModel::objective_sums`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectiveTerms<'a> {
+    /// The precision points, [`LANES`] at a time, the last chunk padded with zero weights.
+    pub lanes: &'a [PrecisionLanes],
+    /// `w / l`.
+    pub track_ratio: f64,
+    /// `cos(mu_min)` of the transmission floor, if one is set.
+    pub transmission_cos_limit: Option<f64>,
+}
+
+/// The body of [`MechanismModel::objective_sums`], generic over the mechanism so that each one
+/// gets its own copy of the loop with its chain inlined: eq. 2 and the penalty of eqs. 13–15 (and
+/// the transmission floor of docs/model.md#transmission-joints) [`LANES`] points at a time, the
+/// sums accumulated in point order, so the value does not depend on how the compiler vectorizes.
+#[inline(always)]
+pub fn objective_sums<M: MechanismModel + ?Sized>(
+    model: &M,
+    linkage: &Linkage,
+    terms: &ObjectiveTerms<'_>,
+) -> (f64, f64) {
+    let mut ackermann = 0.0;
+    let mut penalty = 0.0;
+    for chunk in terms.lanes {
+        // eqs. 3-4, as Linkage::poses, then the mechanism's chain, called statically.
+        let mut c1x = [0.0; LANES];
+        let mut c1y = [0.0; LANES];
+        for l in 0..LANES {
+            let c1 = linkage.left_arm_end(chunk.sin[l], chunk.cos[l]);
+            c1x[l] = c1.x;
+            c1y[l] = c1.y;
+        }
+        let poses = model.chain_lanes(linkage, c1x, c1y);
+        let (sin_outer, cos_outer) = linkage.outer_sin_cos_lanes(&poses.c2x, &poses.c2y);
+        let mut f_sq = [0.0; LANES];
+        let mut violation_sq = [0.0; LANES];
+        for l in 0..LANES {
+            // eq. 2: sin(delta_i - delta_o) - (w/l) sin(delta_i) sin(delta_o).
+            let f = chunk.sin[l] * cos_outer[l]
+                - chunk.cos[l] * sin_outer[l]
+                - terms.track_ratio * chunk.sin[l] * sin_outer[l];
+            f_sq[l] = chunk.weight[l] * f * f;
+            // eqs. 13-14 (a mechanism's unused rows are 0).
+            let [v1, v2, v3] = [poses.g[0][l], poses.g[1][l], poses.g[2][l]].map(|g| g.max(0.0));
+            violation_sq[l] = chunk.weight[l] * (v1 * v1 + v2 * v2 + v3 * v3);
+        }
+        if let Some(limit) = terms.transmission_cos_limit {
+            // The floor at the joints of docs/model.md#transmission-joints: q = max(0, |cos mu| -
+            // cos mu_min); a mechanism's unused joint slots have cos mu = 0.
+            let cosines = linkage.transmission_cosines(&poses);
+            for l in 0..LANES {
+                let mut sum = 0.0;
+                for cos_mu in &cosines {
+                    let q = (cos_mu[l].abs() - limit).max(0.0);
+                    sum += q * q;
+                }
+                violation_sq[l] += chunk.weight[l] * sum;
+            }
+        }
+        for l in 0..LANES {
+            ackermann += f_sq[l];
+            penalty += violation_sq[l];
+        }
+    }
+    (ackermann, penalty)
 }
 
 /// The adjustable tie rod of a mechanism: which built length it is, and the node at its other

@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use super::alignment::{ALIGNED_DEG, ALIGNMENT_REACH, Alignment};
 use super::design::{Design, N_VARS};
 use super::kinematics::Poses;
-use super::mechanism::{Linkage, Mechanism};
+use super::mechanism::{Linkage, Mechanism, ObjectiveTerms, PrecisionLanes};
 use super::tangent::{PARAMS, SOLVED_ROD, Seeds, unit_row};
 use super::{Configuration, Vehicle};
 
@@ -106,14 +106,6 @@ pub fn precision_angles_deg(vehicle: &Vehicle, settings: &ObjectiveSettings) -> 
 /// Precision points evaluated side by side by [`Objective::breakdown`]: the lanes of
 /// [`Linkage::poses`].
 pub use super::kinematics::LANES;
-
-/// [`LANES`] precision points: their sines, cosines and weights (1, or 0 for padding).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct PrecisionLanes {
-    sin: [f64; LANES],
-    cos: [f64; LANES],
-    weight: [f64; LANES],
-}
 
 fn precision_lanes(precision: &[(f64, f64)]) -> Vec<PrecisionLanes> {
     precision
@@ -349,42 +341,13 @@ impl Objective {
     #[inline]
     pub fn breakdown(&self, x: &Design) -> Breakdown {
         let linkage = self.linkage(x);
-        let mut ackermann = 0.0;
-        let mut penalty = 0.0;
-        for chunk in &self.lanes {
-            let poses = linkage.poses(&chunk.sin, &chunk.cos);
-            let (sin_outer, cos_outer) = linkage.outer_sin_cos_lanes(&poses.c2x, &poses.c2y);
-            let mut f_sq = [0.0; LANES];
-            let mut violation_sq = [0.0; LANES];
-            for l in 0..LANES {
-                // eq. 2: sin(delta_i - delta_o) - (w/l) sin(delta_i) sin(delta_o).
-                let f = chunk.sin[l] * cos_outer[l]
-                    - chunk.cos[l] * sin_outer[l]
-                    - self.track_ratio * chunk.sin[l] * sin_outer[l];
-                f_sq[l] = chunk.weight[l] * f * f;
-                // eqs. 13-14 (a mechanism's unused rows are 0).
-                let [v1, v2, v3] =
-                    [poses.g[0][l], poses.g[1][l], poses.g[2][l]].map(|g| g.max(0.0));
-                violation_sq[l] = chunk.weight[l] * (v1 * v1 + v2 * v2 + v3 * v3);
-            }
-            if let Some(limit) = self.transmission_cos_limit {
-                // The floor at the joints of docs/model.md#transmission-joints: q = max(0, |cos mu| - cos mu_min); a
-                // mechanism's unused joint slots have cos mu = 0.
-                let cosines = linkage.transmission_cosines(&poses);
-                for l in 0..LANES {
-                    let mut sum = 0.0;
-                    for cos_mu in &cosines {
-                        let q = (cos_mu[l].abs() - limit).max(0.0);
-                        sum += q * q;
-                    }
-                    violation_sq[l] += chunk.weight[l] * sum;
-                }
-            }
-            for l in 0..LANES {
-                ackermann += f_sq[l];
-                penalty += violation_sq[l];
-            }
-        }
+        let terms = ObjectiveTerms {
+            lanes: &self.lanes,
+            track_ratio: self.track_ratio,
+            transmission_cos_limit: self.transmission_cos_limit,
+        };
+        // One dynamic call: the mechanism's own copy of the loop, its chain inlined.
+        let (ackermann, penalty) = self.mechanism().model().objective_sums(&linkage, &terms);
         Breakdown {
             objective: finite_or_max(ackermann + self.kappa * penalty),
             ackermann: finite_or_max(ackermann),

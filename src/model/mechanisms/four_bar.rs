@@ -58,6 +58,7 @@ impl MechanismModel for FourBar {
         [l.arm_left, l.arm_right, l.tie_left] = [p[0], p[1], p[2]];
     }
 
+    #[inline(always)]
     fn chain_lanes(&self, linkage: &Linkage, c1x: [f64; LANES], c1y: [f64; LANES]) -> Poses<LANES> {
         chain_lanes(linkage, c1x, c1y)
     }

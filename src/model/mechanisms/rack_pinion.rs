@@ -75,6 +75,7 @@ impl MechanismModel for RackPinion {
         [l.rack_length, l.rack_height] = [p[4], p[5]];
     }
 
+    #[inline(always)]
     fn chain_lanes(&self, linkage: &Linkage, c1x: [f64; LANES], c1y: [f64; LANES]) -> Poses<LANES> {
         chain_lanes(linkage, c1x, c1y)
     }

@@ -70,6 +70,7 @@ impl MechanismModel for SixBar {
         l.pivot = Vector2::new(p[7], p[8]);
     }
 
+    #[inline(always)]
     fn chain_lanes(&self, linkage: &Linkage, c1x: [f64; LANES], c1y: [f64; LANES]) -> Poses<LANES> {
         chain_lanes(linkage, c1x, c1y)
     }
