@@ -276,15 +276,27 @@ impl Linkage {
         sin_inner: f64,
         cos_inner: f64,
     ) -> TangentPose<PARAMS> {
+        let c1 = self.left_arm_tangent(seeds, sin_inner, cos_inner);
+        self.mechanism.model().chain_tangent(self, seeds, c1)
+    }
+
+    /// `C1` with its derivatives (eqs. 3–4 differentiated), where every chain with derivatives
+    /// starts.
+    #[inline(always)]
+    pub fn left_arm_tangent(
+        &self,
+        seeds: &Seeds<PARAMS>,
+        sin_inner: f64,
+        cos_inner: f64,
+    ) -> TangentPoint<PARAMS> {
         const P: usize = PARAMS;
         // eqs. 3-4: C1 = a_L (cos phi, sin phi), phi = delta_i - beta_L + 180.
         let direction = self.left_arm_direction(sin_inner, cos_inner);
         let a = self.arm_left;
         let dbeta_rad = unit_row::<P>(seeds.beta_left) * std::f64::consts::PI / 180.0;
-        let c1 = TangentPoint {
+        TangentPoint {
             value: a * direction,
             grad: direction * unit_row::<P>(seeds.arm_left) - a * perp(direction) * dbeta_rad,
-        };
-        self.mechanism.model().chain_tangent(self, seeds, c1)
+        }
     }
 }

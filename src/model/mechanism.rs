@@ -130,6 +130,24 @@ pub trait MechanismModel: Send + Sync + 'static {
     fn objective_sums(&self, linkage: &Linkage, terms: &ObjectiveTerms<'_>) -> (f64, f64) {
         objective_sums(self, linkage, terms)
     }
+
+    /// The pose with derivatives ([`chain_tangent`](Self::chain_tangent) from `C1` of
+    /// [`Linkage::left_arm_tangent`]) at each input angle of `points` (its sine and cosine), handed
+    /// to `visit` with its index, in order. Provided, and best left so: the default body is
+    /// compiled for each mechanism with its chain inlined, so that the objective's Jacobian makes
+    /// one dynamic call into the mechanism per evaluation, not one per point.
+    fn tangent_poses(
+        &self,
+        linkage: &Linkage,
+        seeds: &Seeds<PARAMS>,
+        points: &[(f64, f64)],
+        visit: &mut dyn FnMut(usize, &TangentPose<PARAMS>),
+    ) {
+        for (k, &(sin_inner, cos_inner)) in points.iter().enumerate() {
+            let c1 = linkage.left_arm_tangent(seeds, sin_inner, cos_inner);
+            visit(k, &self.chain_tangent(linkage, seeds, c1));
+        }
+    }
 }
 
 /// [`LANES`] precision points of the objective: their sines, cosines and weights (1, or 0 for

@@ -23,7 +23,7 @@ use super::alignment::{ALIGNED_DEG, ALIGNMENT_REACH, Alignment};
 use super::design::{Design, N_VARS};
 use super::kinematics::Poses;
 use super::mechanism::{Linkage, Mechanism, ObjectiveTerms, PrecisionLanes};
-use super::tangent::{PARAMS, SOLVED_ROD, Seeds, unit_row};
+use super::tangent::{PARAMS, SOLVED_ROD, Seeds, TangentPose, unit_row};
 use super::{Configuration, Vehicle};
 
 /// Which turning directions the objective's precision points cover (docs/objective.md).
@@ -404,8 +404,9 @@ impl Objective {
             }
         };
 
-        for (k, &(sin_inner, cos_inner)) in self.precision.iter().enumerate() {
-            let pose = linkage.tangent_pose(&seeds, sin_inner, cos_inner);
+        // One dynamic call: the mechanism's own loop over the points, its chain inlined.
+        let visit = &mut |k: usize, pose: &TangentPose<PARAMS>| {
+            let (sin_inner, cos_inner) = self.precision[k];
             let c2 = pose.c2;
 
             // eq. 10 without atan2: (cos theta, sin theta) is the unit vector along C2 - A2 and
@@ -497,7 +498,10 @@ impl Objective {
                     }
                 }
             }
-        }
+        };
+        self.mechanism()
+            .model()
+            .tangent_poses(&linkage, &seeds, &self.precision, visit);
         debug_assert_eq!(residuals.len(), (1 + rows + terms) * n);
         Linearization {
             residuals,

@@ -67,6 +67,7 @@ impl MechanismModel for FourBar {
         chain_lanes(linkage, c1x, c1y)
     }
 
+    #[inline(always)]
     fn chain_tangent(
         &self,
         linkage: &Linkage,
@@ -157,6 +158,7 @@ fn chain_lanes<const L: usize>(linkage: &Linkage, c1x: [f64; L], c1y: [f64; L]) 
 }
 
 /// The chain with its derivatives (module docs).
+#[inline(always)]
 fn chain_tangent<const P: usize>(
     linkage: &Linkage,
     seeds: &Seeds<P>,

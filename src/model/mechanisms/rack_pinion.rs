@@ -84,6 +84,7 @@ impl MechanismModel for RackPinion {
         chain_lanes(linkage, c1x, c1y)
     }
 
+    #[inline(always)]
     fn chain_tangent(
         &self,
         linkage: &Linkage,
@@ -216,6 +217,7 @@ fn chain_lanes<const L: usize>(linkage: &Linkage, c1x: [f64; L], c1y: [f64; L]) 
 }
 
 /// The chain with its derivatives (module docs).
+#[inline(always)]
 fn chain_tangent<const P: usize>(
     linkage: &Linkage,
     seeds: &Seeds<P>,
