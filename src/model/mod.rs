@@ -13,6 +13,8 @@ pub mod alignment;
 pub mod configuration;
 pub mod design;
 pub mod interval;
+pub mod interval_chain;
+pub mod interval_dual;
 pub mod kinematics;
 pub mod linkage;
 pub mod mechanism;

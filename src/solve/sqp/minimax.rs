@@ -310,6 +310,18 @@ impl Sqp {
         ))
     }
 
+    /// The certificate gap at `point` (`M` minus the model maximum of the exchange's QP there,
+    /// within `initial_radius`; module docs, "The certificate"), after one linearization of its
+    /// sweep (counted; it may overshoot the budget by that much); `NaN` when clarabel fails.
+    fn certificate_gap(&self, evaluator: &mut Evaluator<'_>, point: &Assessed) -> f64 {
+        let problem = evaluator.problem();
+        let state = self.minimax_state(evaluator, point);
+        self.exchange_step(problem, point, &state, self.settings.initial_radius, &[])
+            .map_or(f64::NAN, |(_, model_max, _, _)| {
+                point.criterion() - model_max
+            })
+    }
+
     /// One exchange run from `start`; returns the best feasible point it met (if any) and where
     /// it ended.
     fn exchange_run(
@@ -412,22 +424,41 @@ impl Sqp {
         }
         let mut given = assessed.iter().take(self.settings.starts);
         let mut candidates: Vec<(f64, Vec<f64>)> = Vec::new();
+        // The points an exchange was resumed from (without least squares first).
+        let mut resumed: Vec<Vec<f64>> = Vec::new();
         while !evaluator.exhausted() {
-            let start = match given.next() {
-                Some(z) => z.clone(),
-                None => problem.random_point(rng),
+            // An uncertified best (an assessed start never refined, or the best of a run that
+            // ended elsewhere) is refined by the exchange itself before any further start.
+            let resume = best
+                .as_ref()
+                .filter(|b| !b.certificate().certified() && !resumed.contains(&b.z))
+                .cloned();
+            let from = if let Some(b) = resume {
+                resumed.push(b.z.clone());
+                b
+            } else {
+                let start = match given.next() {
+                    Some(z) => z.clone(),
+                    None => problem.random_point(rng),
+                };
+                let local = self.least_squares_run(evaluator, start);
+                if evaluator.exhausted() {
+                    break;
+                }
+                Assessed::at(evaluator, local.z, robust)
             };
-            let local = self.least_squares_run(evaluator, start);
-            if evaluator.exhausted() {
-                break;
-            }
-            let from = Assessed::at(evaluator, local.z, robust);
             let (found, end) = self.exchange_run(evaluator, from);
             if let Some(point) = found {
                 add_candidate(&mut candidates, &ranges, point.criterion(), &point.z);
                 let gap = if end.z == point.z { end.gap } else { point.gap };
                 prefer(evaluator, &mut best, Assessed { gap, ..point });
             }
+        }
+        if let Some(b) = best.as_mut().filter(|b| b.gap.is_nan()) {
+            // The budget ended before a QP was solved at the result: one more linearization
+            // states its certificate (what the linearized problem still promises there).
+            b.gap = self.certificate_gap(evaluator, b);
+            evaluator.certify(b.certificate());
         }
         let mut candidates: Vec<Vec<f64>> = candidates.into_iter().map(|(_, z)| z).collect();
         if let Some(b) = &best {
@@ -447,12 +478,12 @@ impl Sqp {
 }
 
 /// States `point` as the run's result if it is the first feasible one or beats `best` on the
-/// dense-sweep maximum.
+/// dense-sweep maximum, or is `best` itself with a certificate computed since (an exchange
+/// resumed there).
 fn prefer(evaluator: &mut Evaluator<'_>, best: &mut Option<Assessed>, point: Assessed) {
-    if best
-        .as_ref()
-        .is_none_or(|b| point.criterion() < b.criterion())
-    {
+    if best.as_ref().is_none_or(|b| {
+        point.criterion() < b.criterion() || (point.z == b.z && !point.gap.is_nan())
+    }) {
         evaluator.prefer(point.value, &point.z);
         evaluator.certify(point.certificate());
         *best = Some(point);
