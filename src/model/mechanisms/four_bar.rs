@@ -58,6 +58,7 @@ impl MechanismModel for FourBar {
         [l.arm_left, l.arm_right, l.tie_left] = [p[0], p[1], p[2]];
     }
 
+    #[inline(always)]
     fn chain_lanes(&self, linkage: &Linkage, c1x: [f64; LANES], c1y: [f64; LANES]) -> Poses<LANES> {
         chain_lanes(linkage, c1x, c1y)
     }
@@ -66,6 +67,7 @@ impl MechanismModel for FourBar {
         chain_lanes(linkage, c1x, c1y)
     }
 
+    #[inline(always)]
     fn chain_tangent(
         &self,
         linkage: &Linkage,
@@ -156,6 +158,7 @@ fn chain_lanes<const L: usize>(linkage: &Linkage, c1x: [f64; L], c1y: [f64; L]) 
 }
 
 /// The chain with its derivatives (module docs).
+#[inline(always)]
 fn chain_tangent<const P: usize>(
     linkage: &Linkage,
     seeds: &Seeds<P>,

@@ -75,6 +75,7 @@ impl MechanismModel for RackPinion {
         [l.rack_length, l.rack_height] = [p[4], p[5]];
     }
 
+    #[inline(always)]
     fn chain_lanes(&self, linkage: &Linkage, c1x: [f64; LANES], c1y: [f64; LANES]) -> Poses<LANES> {
         chain_lanes(linkage, c1x, c1y)
     }
@@ -83,6 +84,7 @@ impl MechanismModel for RackPinion {
         chain_lanes(linkage, c1x, c1y)
     }
 
+    #[inline(always)]
     fn chain_tangent(
         &self,
         linkage: &Linkage,
@@ -215,6 +217,7 @@ fn chain_lanes<const L: usize>(linkage: &Linkage, c1x: [f64; L], c1y: [f64; L]) 
 }
 
 /// The chain with its derivatives (module docs).
+#[inline(always)]
 fn chain_tangent<const P: usize>(
     linkage: &Linkage,
     seeds: &Seeds<P>,

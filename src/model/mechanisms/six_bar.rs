@@ -70,6 +70,7 @@ impl MechanismModel for SixBar {
         l.pivot = Vector2::new(p[7], p[8]);
     }
 
+    #[inline(always)]
     fn chain_lanes(&self, linkage: &Linkage, c1x: [f64; LANES], c1y: [f64; LANES]) -> Poses<LANES> {
         chain_lanes(linkage, c1x, c1y)
     }
@@ -78,6 +79,7 @@ impl MechanismModel for SixBar {
         chain_lanes(linkage, c1x, c1y)
     }
 
+    #[inline(always)]
     fn chain_tangent(
         &self,
         linkage: &Linkage,
@@ -226,6 +228,7 @@ fn chain_lanes<const L: usize>(linkage: &Linkage, c1x: [f64; L], c1y: [f64; L]) 
 }
 
 /// The chain with its derivatives (module docs).
+#[inline(always)]
 fn chain_tangent<const P: usize>(
     linkage: &Linkage,
     seeds: &Seeds<P>,
