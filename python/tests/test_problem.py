@@ -253,8 +253,11 @@ def test_tolerance_is_the_analysis_a_run_records_and_evaluate_prints(tmp_path, b
     x = np.array([float(row[name]) for name in problem.names])
     columns = problem.tolerance(x, seed=int(row["seed"]))
     assert problem.evaluations == 0, "not counted"
-    for name in ("tol_worst_err_deg", "tol_p95_err_deg", "sensitivity_a_L", "tol_worst_B_y"):
+    for name in ("tol_worst_err_deg", "tol_p95_err_deg", "tol_worst_B_y"):
         assert columns[name] == float(row[name]), name
+    # The sensitivities are exact now (the tangent chain through the toe re-set); the committed
+    # folder's came from central differences of step 1e-4, which agree to about 1e-8 relative.
+    assert columns["sensitivity_a_L"] == pytest.approx(float(row["sensitivity_a_L"]), rel=1e-6)
     assert columns["tol_search_beaten"] is (row["tol_search_beaten"] == "true")
     # A given box on a manifest without a table, against the binary.
     small = write_manifest(tmp_path, "name = \"t\"\n[objective]\nsweep_points = 41\n[[solver]]\nkind = \"de\"\n")
