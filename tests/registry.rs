@@ -178,3 +178,65 @@ fn every_linkage_keeps_its_built_lengths_and_aligns_by_its_tie_rod() {
         assert!(aligned_designs >= 1, "{mechanism}: none aligned");
     }
 }
+
+#[test]
+fn every_dense_sweeps_constraint_rows_match_central_differences() {
+    // A right-turn point of the sweep holds the right wheel, so its rows move with the left-wheel
+    // angle that reaches it: the rows' Jacobian must be that of the constraints as the next sweep
+    // evaluates them (at that sweep's own angles), not at the angles held.
+    use steerbench::model::Alignment;
+    use steerbench::model::sweep_error::{constraint_angles_deg, dense_sweep, linearize_sweep};
+    let mut rng = rng(34);
+    let vehicle = Vehicle::default();
+    for mechanism in registry() {
+        let mut checked = 0;
+        for alignment in [Alignment::None, Alignment::Toe] {
+            let settings = ObjectiveSettings {
+                turns: Turns::Both,
+                min_transmission_deg: Some(35.0),
+                sweep_points: 41,
+                alignment,
+                ..ObjectiveSettings::default()
+            };
+            for configuration in Configuration::all_of(mechanism) {
+                let objective = Objective::new(vehicle, &settings, configuration);
+                for _ in 0..6 {
+                    let Some(x) = random_assembling_design(&mut rng, &vehicle, configuration, 1e-3)
+                    else {
+                        continue;
+                    };
+                    let sweep = dense_sweep(&objective, &x);
+                    if sweep.right_locks
+                        || near_a_kink(&objective, &x)
+                        || !sweep.max_abs_deg.is_finite()
+                    {
+                        continue;
+                    }
+                    let lin = linearize_sweep(&objective, &x, &sweep).linearization;
+                    let rows_at = |y: &steerbench::model::Design| {
+                        let s = dense_sweep(&objective, y);
+                        let angles = constraint_angles_deg(&objective, &s);
+                        objective.at_angles(&angles).linearize(y).constraints
+                    };
+                    for &j in mechanism.variables() {
+                        let h = 1e-6 * (1.0 + x[j].abs());
+                        let (mut up, mut down) = (x, x);
+                        up[j] += h;
+                        down[j] -= h;
+                        let (cu, cd) = (rows_at(&up), rows_at(&down));
+                        for c in 0..lin.constraints.len() {
+                            let fd = (cu[c] - cd[c]) / (2.0 * h);
+                            let exact = lin.constraint_jacobian[(c, j)];
+                            assert!(
+                                (fd - exact).abs() <= 1e-4 * (1.0 + exact.abs()),
+                                "{mechanism} ({configuration}) {alignment:?} row {c} variable {j}: exact {exact}, differences {fd}"
+                            );
+                        }
+                    }
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked >= 4, "{mechanism}: {checked} designs checked");
+    }
+}

@@ -156,6 +156,11 @@ pub struct Linearization {
     /// leaves out (the dense sweep's `d delta_o / d delta_i` needs the linkage held fixed,
     /// sweep_error.rs).
     pub arm_angle_rates: DVector<f64>,
+    /// `d constraint / d beta` of each constraint row (per degree), the rod held at its length:
+    /// as [`Linearization::arm_angle_rates`] for the rows. A right-turn point of the dense sweep
+    /// holds the right wheel, not the left, so its rows move with the left-wheel angle too
+    /// (`d beta = -d delta_i` on one linkage, sweep_error.rs).
+    pub constraint_angle_rates: DVector<f64>,
 }
 
 /// The objective of one problem: a vehicle, a configuration and the objective settings.
@@ -275,6 +280,17 @@ impl Objective {
         self.precision.len() * (self.constraint_rows() + self.transmission_terms())
     }
 
+    /// The indices into [`Linearization::constraints`] of precision point `k`'s rows: its
+    /// assembly rows, then its transmission terms.
+    pub fn point_constraint_rows(&self, k: usize) -> impl Iterator<Item = usize> + use<> {
+        let (rows, terms, n) = (
+            self.constraint_rows(),
+            self.transmission_terms(),
+            self.precision.len(),
+        );
+        (rows * k..rows * (k + 1)).chain(rows * n + terms * k..rows * n + terms * (k + 1))
+    }
+
     /// Assembly rows per precision point.
     fn constraint_rows(&self) -> usize {
         self.mechanism().constraint_rows()
@@ -378,6 +394,7 @@ impl Objective {
         let mut constraints = DVector::zeros(self.constraint_count());
         let mut constraint_jacobian = DMatrix::zeros(self.constraint_count(), N_VARS);
         let mut arm_angle_rates = DVector::zeros(n);
+        let mut constraint_angle_rates = DVector::zeros(self.constraint_count());
 
         let linkage = self.linkage(x);
         let rod = self.mechanism().adjustable_tie_rod();
@@ -448,6 +465,7 @@ impl Objective {
             // eqs. 13-15 as residuals sqrt(kappa) max(0, g).
             for (j, (g, dg)) in pose.rows.into_iter().take(rows).enumerate() {
                 let row = rows * k + j;
+                constraint_angle_rates[row] = dg[BETA];
                 let dg = fold(&dg);
                 constraints[row] = g;
                 constraint_jacobian.set_row(row, &dg);
@@ -494,8 +512,10 @@ impl Objective {
                     let cos_mu = cosines[j][0];
                     let dcos_mu = (ddot - cos_mu * (link * dtie + tie * dlink)) / lengths;
                     let q = cos_mu.abs() - limit;
-                    let dq = fold(&(cos_mu.signum() * dcos_mu));
+                    let dq_fixed_rod = cos_mu.signum() * dcos_mu;
+                    let dq = fold(&dq_fixed_rod);
                     let row = terms * k + j;
+                    constraint_angle_rates[rows * n + row] = dq_fixed_rod[BETA];
                     constraints[rows * n + row] = q;
                     constraint_jacobian.set_row(rows * n + row, &dq);
                     if q > 0.0 {
@@ -515,6 +535,7 @@ impl Objective {
             constraints,
             constraint_jacobian,
             arm_angle_rates,
+            constraint_angle_rates,
         }
     }
 }

@@ -42,7 +42,17 @@
 //!
 //! The objective's own constraint rows (assembly, eq. 15, and the transmission floor when one is
 //! set) at the sweep's left-wheel angles, through [`Objective::at_angles`]: whatever the
-//! objective's definition of a constraint, the sweep uses the same one. `P` at the sweep (eq. 13
+//! objective's definition of a constraint, the sweep uses the same one. Their Jacobian is taken
+//! at the sweep's own parameter: a right-turn point holds the right wheel at `iota_j`, so its rows
+//! `c(lambda_j(x); x)` move with the left-wheel angle too,
+//!
+//! ```text
+//! d c / dx = (d c / dx at lambda_j) + (d c / d lambda) d lambda_j / dx,   d c / d lambda = -d c / d beta
+//! ```
+//!
+//! (`beta`'s rate with the rod held, [`Linearization::constraint_angle_rates`]; `d lambda_j / dx`
+//! is the point's error row). Without that term the floor's rows at the end of a right turn, where
+//! the transmission angle changes fastest, point the wrong way. `P` at the sweep (eq. 13
 //! at the sweep points) is zero exactly when the design assembles and meets the floor at every
 //! sweep point. The linearization also carries the rows at the objective's precision points
 //! (after the sweep's), where docs/manifest.md#sweep states the floor: a design that locks in a right turn
@@ -208,7 +218,8 @@ pub fn linearize_sweep(
     sweep: &DenseSweep,
 ) -> SweepLinearization {
     let angles = constraint_angles_deg(objective, sweep);
-    let linearization = objective.at_angles(&angles).linearize(x);
+    let at_angles = objective.at_angles(&angles);
+    let mut linearization = at_angles.linearize(x);
     let ratio = objective.vehicle().track_ratio();
     let safe = |v: f64| {
         if v.abs() < MIN_SLOPE {
@@ -245,6 +256,17 @@ pub fn linearize_sweep(
                 douter.iter().map(|v| -slope * v).collect()
             }
         };
+        if s.turn == Turn::Right && s.fixed_inner {
+            // The point holds the right wheel: its left-wheel angle lambda moves with x, and so
+            // do its constraints, d c / dx = (d c / dx at lambda) + (d c / d lambda) d lambda / dx
+            // with d c / d lambda = -d c / d beta (the rod held) and d lambda / dx the error row.
+            for c in at_angles.point_constraint_rows(k) {
+                let rate = -linearization.constraint_angle_rates[c];
+                for (j, v) in row.iter().enumerate() {
+                    linearization.constraint_jacobian[(c, j)] += rate * v;
+                }
+            }
+        }
         for (j, v) in row.into_iter().enumerate() {
             error_gradients[(k, j)] = v;
         }
