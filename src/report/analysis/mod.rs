@@ -44,6 +44,7 @@ use crate::experiment::anytime;
 use crate::experiment::manifest::ReportSettings;
 use crate::experiment::records::RunRecord;
 use crate::model::{Metrics, Status, Turns};
+use crate::solve::CERTIFICATE_TOLERANCE_DEG;
 
 pub use crate::report::results::Key;
 pub use built::{Built, BuiltBox, BuiltStats, most_robust};
@@ -128,6 +129,10 @@ pub struct GroupStats {
     /// Median `right_reach_deg` (how far the right wheel turns as the inner wheel before it locks)
     /// of those runs; `NaN` without one.
     pub right_lock_deg: f64,
+    /// Ok runs of a minimax solver that stopped uncertified: a certificate gap
+    /// (`minimax_gap_deg`) above [`CERTIFICATE_TOLERANCE_DEG`] or none stated, so their error is
+    /// not a local optimum's (docs/solvers.md#sqp).
+    pub uncertified: usize,
 }
 
 /// What an ok run is compared on: its max structural error (the score's), or another measure of
@@ -223,6 +228,17 @@ impl GroupStats {
             median_score: stats::median(&group.runs.iter().map(score).collect::<Vec<_>>()),
             right_locks: reach.len(),
             right_lock_deg: stats::median(&reach),
+            uncertified: group
+                .runs
+                .iter()
+                .filter(|r| {
+                    is_ok(r) && matches!(r.objective_kind.as_str(), "minimax" | "robust_minimax")
+                })
+                .filter(|r| {
+                    !r.minimax_gap_deg
+                        .is_some_and(|gap| gap <= CERTIFICATE_TOLERANCE_DEG)
+                })
+                .count(),
         }
     }
 }

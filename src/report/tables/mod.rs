@@ -52,7 +52,8 @@ fn evaluations_cell(g: &GroupStats) -> String {
 /// A median with its CI and the count it is over: `0.123 [0.1, 0.2] (27/30 ok)`; when the
 /// objective covers left turns only, the ok runs whose design locks on right turns follow, with
 /// their median lock angle: `(30/30 ok, locks right at 2.75°)`, `(30/30 ok, 28 lock right at
-/// 2.75°)`.
+/// 2.75°)`; ok runs of a minimax solver that stopped uncertified are counted:
+/// `(30/30 ok, 3 uncertified)`.
 fn median_cell(summary: &Summary, g: &GroupStats) -> String {
     // Failed runs (the solver raised) are counted apart from the ok ones, never among them.
     let failed = if g.failed == 0 {
@@ -74,8 +75,13 @@ fn median_cell(summary: &Summary, g: &GroupStats) -> String {
             sig(g.right_lock_deg, 3)
         )
     };
+    let uncertified = if g.uncertified == 0 {
+        String::new()
+    } else {
+        format!(", {} uncertified", g.uncertified)
+    };
     format!(
-        "{} [{}, {}] ({}/{} ok{failed}{locks})",
+        "{} [{}, {}] ({}/{} ok{failed}{uncertified}{locks})",
         sig(g.error.median, 4),
         sig(g.error_ci.0, 3),
         sig(g.error_ci.1, 3),
@@ -168,7 +174,10 @@ fn preamble(summary: &Summary) -> Vec<String> {
             &summary.minimax_solvers,
             "Marked [minimax]: {} minimize the dense-sweep max structural error among designs that \
              meet every constraint on the sweep (objective_kind = minimax, docs/objective.md#minimax-over-the-dense-sweep), not F; their F \
-             is reported but is not what they optimize.",
+             is reported but is not what they optimize. \"k uncertified\" beside an error counts the \
+             ok runs whose minimax stage stopped on its budget before its certificate gap \
+             (minimax_gap_deg) fell to 1e-4°: their design is not yet a local minimax optimum \
+             (docs/solvers.md#sqp).",
         ),
         (
             &summary.robust_solvers,
