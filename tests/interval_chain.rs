@@ -206,14 +206,6 @@ fn hand_made_boxes() {
     assert!(model.rows(&point, Interval::point(20.0))[0].hi < 0.0);
 }
 
-/// A mechanism registered outside the crate has no interval chain, and says so.
-#[test]
-fn the_chain_is_the_built_in_mechanisms() {
-    for name in ["four_bar", "rack_pinion", "six_bar"] {
-        assert!(steerbench::model::interval_chain::Chain::of(Mechanism::named(name)).is_some());
-    }
-}
-
 /// The enclosures narrow with the box: on a box of widths 0.05 cm, 0.1 cm and 0.5 deg where `F`
 /// is about 2.3, every enclosure of `F` is bounded away from 0.
 #[test]

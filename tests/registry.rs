@@ -240,3 +240,29 @@ fn every_dense_sweeps_constraint_rows_match_central_differences() {
         assert!(checked >= 4, "{mechanism}: {checked} designs checked");
     }
 }
+
+#[test]
+fn only_a_mechanism_with_an_interval_chain_can_be_certified() {
+    // The built-in three implement MechanismModel::interval_chain; the centre lever does not (the
+    // default), and the interval model names it and the method.
+    use steerbench::model::interval_chain::IntervalModel;
+    for mechanism in registry() {
+        let objective = Objective::new(
+            Vehicle::default(),
+            &ObjectiveSettings::default(),
+            Configuration::all_of(mechanism)[0],
+        );
+        let model = IntervalModel::new(&objective);
+        if mechanism.name() == "centre_lever" {
+            let error = model.unwrap_err();
+            assert!(
+                error.contains(
+                    "centre_lever has no interval chain (MechanismModel::interval_chain)"
+                ),
+                "{error}"
+            );
+        } else {
+            assert!(model.is_ok(), "{mechanism}");
+        }
+    }
+}

@@ -32,15 +32,18 @@
 //! and cosines of the precision angles, `w/l`, `cos mu_min`), at every point of the box; the
 //! `f64` model's value differs from that exact value by its rounding errors only.
 //!
-//! Supported: the three built-in mechanisms (a mechanism registered outside the crate has no
-//! interval chain: [`IntervalModel::new`] says so), both pivot readings, both turns, the floor
-//! and alignment.
+//! The chain from `C1` on is the mechanism's own ([`IntervalChain`], in its file under
+//! `mechanisms/`, through `MechanismModel::interval_chain`): the built-in three have one; a
+//! mechanism without one (the default) cannot be certified, and [`IntervalModel::new`] says so.
+//! Both pivot readings, both turns, the floor and alignment are supported.
 
 use super::alignment::Alignment;
 use super::design::{BETA, Design, N_VARS};
 use super::interval::Interval;
 use super::interval_dual::{Dual, Scalar, mean_value};
-use super::kinematics::{Length, MIN_BASE_SQ, Node};
+use super::interval_pose::{ChainScalar, IntervalChain};
+pub use super::interval_pose::{IntervalLinkage, IntervalPose, Point};
+use super::kinematics::Node;
 use super::mechanism::Mechanism;
 use super::objective::Objective;
 use super::vehicle::{Pivot, Vehicle};
@@ -48,91 +51,6 @@ use super::vehicle::{Pivot, Vehicle};
 /// A box of designs: one interval per entry of the union vector (a fixed or unused entry a
 /// point).
 pub type DesignBox = [Interval; N_VARS];
-
-/// The built-in chains.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Chain {
-    /// `four_bar`.
-    FourBar,
-    /// `rack_pinion`.
-    RackPinion,
-    /// `six_bar`.
-    SixBar,
-}
-
-impl Chain {
-    /// The chain of a built-in mechanism (names are unique and the built-in ones are registered
-    /// first, so the name identifies it); `None` for one registered outside the crate.
-    pub fn of(mechanism: Mechanism) -> Option<Chain> {
-        match mechanism.name() {
-            "four_bar" => Some(Chain::FourBar),
-            "rack_pinion" => Some(Chain::RackPinion),
-            "six_bar" => Some(Chain::SixBar),
-            _ => None,
-        }
-    }
-}
-
-/// A point of the plane over a scalar.
-pub type Point<T> = (T, T);
-
-/// A built linkage over a box: the lengths and the arm angles' sines and cosines.
-#[derive(Debug, Clone, Copy)]
-pub struct IntervalLinkage<T> {
-    arm_left: T,
-    arm_right: T,
-    tie_left: T,
-    tie_right: T,
-    crank: T,
-    crank_base: T,
-    pivot: Point<T>,
-    rack_length: T,
-    rack_height: T,
-    sin_beta: T,
-    cos_beta: T,
-}
-
-impl<T: Scalar> IntervalLinkage<T> {
-    fn length(&self, length: Length) -> T {
-        match length {
-            Length::ArmLeft => self.arm_left,
-            Length::ArmRight => self.arm_right,
-            Length::TieLeft => self.tie_left,
-            Length::TieRight => self.tie_right,
-            Length::CrankLeft | Length::CrankRight => self.crank,
-            Length::Unit => T::point(1.0),
-        }
-    }
-
-    fn set_length(&mut self, length: Length, value: T) {
-        match length {
-            Length::ArmLeft => self.arm_left = value,
-            Length::ArmRight => self.arm_right = value,
-            Length::TieLeft => self.tie_left = value,
-            Length::TieRight => self.tie_right = value,
-            Length::CrankLeft | Length::CrankRight => self.crank = value,
-            Length::Unit => {}
-        }
-    }
-}
-
-/// A pose over a box: the chain's nodes and assembly rows.
-#[derive(Debug, Clone, Copy)]
-pub struct IntervalPose<T> {
-    /// `C1`.
-    pub c1: Point<T>,
-    /// The first middle node (`D1`, `R1`; unused for the four-bar).
-    pub m1: Point<T>,
-    /// The second middle node (`D2`, `R2`).
-    pub m2: Point<T>,
-    /// `C2`.
-    pub c2: Point<T>,
-    /// The assembly rows (unused ones 0).
-    pub g: [T; 3],
-    /// Where the last triangle certainly closes on the box: the unit vector along `C2 - A2` in
-    /// the tighter form of [`arm_direction`].
-    pub arm: Option<Point<T>>,
-}
 
 /// `F` and its parts over a box (eq. 12).
 #[derive(Debug, Clone, Copy)]
@@ -159,7 +77,6 @@ pub struct AtAngle {
 /// The objective's problem in interval arithmetic (module docs).
 #[derive(Debug, Clone)]
 pub struct IntervalModel {
-    chain: Chain,
     mechanism: Mechanism,
     vehicle: Vehicle,
     sides: [f64; 3],
@@ -174,15 +91,14 @@ impl IntervalModel {
     /// The interval model of an objective; an error for a mechanism without an interval chain.
     pub fn new(objective: &Objective) -> Result<IntervalModel, String> {
         let mechanism = objective.mechanism();
-        let chain = Chain::of(mechanism).ok_or_else(|| {
-            format!(
-                "the mechanism {} has no interval chain (only the built-in four_bar, rack_pinion and six_bar have one)",
+        if mechanism.model().interval_chain().is_none() {
+            return Err(format!(
+                "the mechanism {} has no interval chain (MechanismModel::interval_chain)",
                 mechanism.name()
-            )
-        })?;
+            ));
+        }
         let settings = objective.settings();
         Ok(IntervalModel {
-            chain,
             mechanism,
             vehicle: *objective.vehicle(),
             sides: objective.configuration().factors(),
@@ -227,13 +143,14 @@ impl IntervalModel {
     }
 
     /// The built linkage over the box (alignment included).
-    pub fn linkage<T: Scalar>(&self, x: &[T; N_VARS]) -> IntervalLinkage<T> {
+    pub fn linkage<T: ChainScalar>(&self, x: &[T; N_VARS]) -> IntervalLinkage<T> {
         let (sin_beta, cos_beta) = x[BETA].sin_cos_deg();
         let half_track = T::point(0.5 * self.vehicle.track);
-        let pivot = match (self.chain, self.vehicle.pivot) {
-            (Chain::SixBar, Pivot::Offset) => (half_track + x[4], T::point(self.vehicle.pivot_y)),
-            (Chain::SixBar, Pivot::ForeAft) => (half_track, x[4]),
-            _ => (T::point(0.0), T::point(0.0)),
+        // As `Vehicle::pivot_point` (docs/model.md), for a mechanism with the bellcrank pivot.
+        let pivot = match (self.mechanism.uses_pivot(), self.vehicle.pivot) {
+            (true, Pivot::Offset) => (half_track + x[4], T::point(self.vehicle.pivot_y)),
+            (true, Pivot::ForeAft) => (half_track, x[4]),
+            (false, _) => (T::point(0.0), T::point(0.0)),
         };
         let mut linkage = IntervalLinkage {
             arm_left: x[0],
@@ -243,6 +160,7 @@ impl IntervalModel {
             crank: x[2],
             crank_base: x[3],
             pivot,
+            right_kingpin: self.right_kingpin(),
             rack_length: x[6],
             rack_height: x[7],
             sin_beta,
@@ -261,13 +179,13 @@ impl IntervalModel {
         linkage
     }
 
-    fn right_kingpin<T: Scalar>(&self) -> Point<T> {
+    fn right_kingpin<T: ChainScalar>(&self) -> Point<T> {
         let a2 = self.vehicle.right_kingpin();
         (T::point(a2.x), T::point(a2.y))
     }
 
     /// The position of a node in a pose.
-    pub fn node<T: Scalar>(
+    pub fn node<T: ChainScalar>(
         &self,
         linkage: &IntervalLinkage<T>,
         pose: &IntervalPose<T>,
@@ -287,62 +205,26 @@ impl IntervalModel {
         }
     }
 
-    /// The pose at the left-wheel angle of sine `s` and cosine `c` (eqs. 3–8).
-    pub fn pose<T: Scalar>(&self, l: &IntervalLinkage<T>, s: T, c: T) -> IntervalPose<T> {
+    /// The mechanism's interval chain (checked at [`IntervalModel::new`]).
+    fn chain(&self) -> &'static dyn IntervalChain {
+        self.mechanism
+            .model()
+            .interval_chain()
+            .expect("IntervalModel::new checked the interval chain")
+    }
+
+    /// The pose at the left-wheel angle of sine `s` and cosine `c` (eqs. 3–8): `C1` here, the
+    /// rest by the mechanism's [`IntervalChain`].
+    pub fn pose<T: ChainScalar>(&self, l: &IntervalLinkage<T>, s: T, c: T) -> IntervalPose<T> {
         let cos_phi = -(c * l.cos_beta + s * l.sin_beta);
         let sin_phi = -(s * l.cos_beta - c * l.sin_beta);
         let c1 = (l.arm_left * cos_phi, l.arm_left * sin_phi);
-        let a2 = self.right_kingpin::<T>();
-        let zero = (T::point(0.0), T::point(0.0));
-        let t = self.sides;
-        match self.chain {
-            Chain::FourBar => {
-                let (c2, g1, arm) = last_triangle(c1, a2, l.tie_left, l.arm_right, t[0]);
-                IntervalPose {
-                    c1,
-                    m1: zero,
-                    m2: zero,
-                    c2,
-                    g: [g1, zero.0, zero.0],
-                    arm,
-                }
-            }
-            Chain::RackPinion => {
-                let h = l.rack_height;
-                let rise = h - c1.1;
-                let reach_sq =
-                    (l.tie_left.sqr() - rise.sqr()).meet((l.tie_left - rise) * (l.tie_left + rise));
-                let r1 = (c1.0 + reach_sq.sqrt_pos().scale(t[0]), h);
-                let r2 = (r1.0 + l.rack_length, h);
-                let (c2, g2, arm) = last_triangle(r2, a2, l.tie_right, l.arm_right, t[1]);
-                IntervalPose {
-                    c1,
-                    m1: r1,
-                    m2: r2,
-                    c2,
-                    g: [-reach_sq, g2, zero.0],
-                    arm,
-                }
-            }
-            Chain::SixBar => {
-                let (d1, g1) = triangulate(c1, l.pivot, l.tie_left, l.crank, t[0]);
-                let (d2, g2) = triangulate(d1, l.pivot, l.crank_base, l.crank, t[1]);
-                let (c2, g3, arm) = last_triangle(d2, a2, l.tie_right, l.arm_right, t[2]);
-                IntervalPose {
-                    c1,
-                    m1: d1,
-                    m2: d2,
-                    c2,
-                    g: [g1, g2, g3],
-                    arm,
-                }
-            }
-        }
+        T::pose_of(self.chain(), l, c1, self.sides)
     }
 
     /// `(sin delta_o, cos delta_o)` off the unit vector along `C2 - A2` (eq. 10); a degenerate
     /// arm reads as the angle 0 there, as the model's does, which `[-1, 1]` holds.
-    pub fn outer_sin_cos<T: Scalar>(
+    pub fn outer_sin_cos<T: ChainScalar>(
         &self,
         l: &IntervalLinkage<T>,
         pose: &IntervalPose<T>,
@@ -363,13 +245,13 @@ impl IntervalModel {
     }
 
     /// The residual of eq. 2 at an input of sine `s` and cosine `c`, given the output's.
-    pub fn residual<T: Scalar>(&self, s: T, c: T, sin_outer: T, cos_outer: T) -> T {
+    pub fn residual<T: ChainScalar>(&self, s: T, c: T, sin_outer: T, cos_outer: T) -> T {
         s * cos_outer - c * sin_outer - (s * sin_outer).scale(self.track_ratio)
     }
 
     /// `cos mu = u . v / (|tie rod| |link|)` at each of the mechanism's joints, from the built
     /// lengths (the objective's floor, docs/model.md#transmission-joints).
-    pub fn transmission_cosines<T: Scalar>(
+    pub fn transmission_cosines<T: ChainScalar>(
         &self,
         l: &IntervalLinkage<T>,
         pose: &IntervalPose<T>,
@@ -390,7 +272,7 @@ impl IntervalModel {
     }
 
     /// `F`, `sum f_k^2` and `P` over the box (eqs. 12–15): the sums in point order.
-    pub fn parts<T: Scalar>(&self, x: &[T; N_VARS]) -> Parts<T> {
+    pub fn parts<T: ChainScalar>(&self, x: &[T; N_VARS]) -> Parts<T> {
         let l = self.linkage(x);
         let rows = self.mechanism.constraint_rows();
         let mut ackermann = T::point(0.0);
@@ -595,78 +477,6 @@ impl IntervalModel {
             })
             .collect()
     }
-}
-
-/// The last triangle of a chain, `C2 = tri(P, A2, r1, r2, t)` with `r2 = a_R`: the point, its
-/// assembly row and, where it certainly closes, [`arm_direction`].
-#[allow(clippy::type_complexity)]
-fn last_triangle<T: Scalar>(
-    p1: Point<T>,
-    a2: Point<T>,
-    r1: T,
-    r2: T,
-    side: f64,
-) -> (Point<T>, T, Option<Point<T>>) {
-    let (c2, g) = triangulate(p1, a2, r1, r2, side);
-    let closes = (-g).value().lo > 0.0;
-    (
-        c2,
-        g,
-        closes
-            .then(|| arm_direction(p1, a2, r1, r2, side))
-            .flatten(),
-    )
-}
-
-/// The unit vector along `C2 - A2` of a closing last triangle, without the cancellation of
-/// `C2 - A2 = (l - s) u + h R u`: with `u = (A2 - P) / s`, `|C2 - A2| = r2` exactly, so
-///
-/// ```text
-/// (C2 - A2) / r2 = c u + t sqrt(1 - c^2) R u,   c = (r1^2 - r2^2 - s^2) / (2 r2 s)
-/// ```
-///
-/// (the law of cosines at `A2`); the same real function as the model's where the triangle
-/// closes. `None` where the base may be shorter than the model's floor `MIN_BASE_SQ`.
-fn arm_direction<T: Scalar>(
-    p1: Point<T>,
-    a2: Point<T>,
-    r1: T,
-    r2: T,
-    side: f64,
-) -> Option<Point<T>> {
-    let vx = a2.0 - p1.0;
-    let vy = a2.1 - p1.1;
-    let base_sq = vx.sqr() + vy.sqr();
-    if base_sq.value().lo <= MIN_BASE_SQ || r2.value().lo <= 0.0 {
-        return None;
-    }
-    let base = base_sq.sqrt_pos();
-    let ux = (vx / base).clamp_to(-1.0, 1.0);
-    let uy = (vy / base).clamp_to(-1.0, 1.0);
-    let c = ((r1.sqr() - r2.sqr() - base_sq) / (r2 * base).scale(2.0)).clamp_to(-1.0, 1.0);
-    let s = (T::point(1.0) - c.sqr()).sqrt_pos().scale(side);
-    Some((
-        (c * ux - s * uy).clamp_to(-1.0, 1.0),
-        (c * uy + s * ux).clamp_to(-1.0, 1.0),
-    ))
-}
-
-/// The triangulation of the module docs over a scalar: the point and its assembly row.
-fn triangulate<T: Scalar>(p1: Point<T>, p2: Point<T>, r1: T, r2: T, side: f64) -> (Point<T>, T) {
-    let vx = p2.0 - p1.0;
-    let vy = p2.1 - p1.1;
-    let base_sq = (vx.sqr() + vy.sqr()).max_const(MIN_BASE_SQ);
-    let r1_sq = r1.sqr();
-    let alpha = T::point(0.5) + (r1_sq - r2.sqr()).scale(0.5) / base_sq;
-    // Q = r1^2/S - alpha^2 cancels badly; the same real number in Heron's product form,
-    // Q = ((r1 + r2)^2 - S) (S - (r1 - r2)^2) / (4 S^2), does not: both, intersected.
-    let heron =
-        ((r1 + r2).sqr() - base_sq) * (base_sq - (r1 - r2).sqr()) / base_sq.sqr().scale(4.0);
-    let height_sq = (r1_sq / base_sq - alpha.sqr()).meet(heron);
-    let gamma = height_sq.sqrt_pos().scale(side);
-    let x = p1.0 + alpha * vx - gamma * vy;
-    let y = p1.1 + alpha * vy + gamma * vx;
-    ((x, y), -(height_sq * base_sq))
 }
 
 /// `atan2(s, c)` in degrees, in `[-180, 180]` (a box that meets the branch cut is the whole

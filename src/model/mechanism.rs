@@ -33,6 +33,7 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use super::design::{BETA, Design, MAX_SIGNS, N_VARS, VARIABLE_NAMES};
+use super::interval_pose::IntervalChain;
 use super::kinematics::{LANES, Length, MAX_ROWS, Node, Poses, TransmissionJoint};
 use super::tangent::{PARAMS, Seeds, TangentPoint, TangentPose};
 use super::vehicle::Vehicle;
@@ -147,6 +148,13 @@ pub trait MechanismModel: Send + Sync + 'static {
             let c1 = linkage.left_arm_tangent(seeds, sin_inner, cos_inner);
             visit(k, &self.chain_tangent(linkage, seeds, c1));
         }
+    }
+
+    /// The chain over intervals ([`IntervalChain`]), for `steerbench certify`
+    /// (docs/certify.md). By default `None`: the mechanism runs everywhere else, and `certify`
+    /// says that it has no interval chain.
+    fn interval_chain(&self) -> Option<&dyn IntervalChain> {
+        None
     }
 }
 

@@ -15,6 +15,7 @@ pub mod design;
 pub mod interval;
 pub mod interval_chain;
 pub mod interval_dual;
+pub mod interval_pose;
 pub mod kinematics;
 pub mod linkage;
 pub mod mechanism;

@@ -10,6 +10,11 @@
 use nalgebra::Vector2;
 
 use super::super::design::{Design, MAX_SIGNS};
+use super::super::interval::Interval;
+use super::super::interval_dual::{Dual, Scalar};
+use super::super::interval_pose::{
+    IntervalChain, IntervalLinkage, IntervalPose, Point, last_triangle,
+};
 use super::super::kinematics::{
     LANES, Length, MAX_ROWS, Node, Poses, TransmissionJoint, triangulate_lanes,
 };
@@ -87,6 +92,45 @@ impl MechanismModel for FourBar {
         let (a, b) = (x[0], x[1]);
         let (c2, g1) = triangulate(c1, vehicle.right_kingpin(), b, a, t[0]);
         (c2, [g1, 0.0, 0.0])
+    }
+
+    fn interval_chain(&self) -> Option<&dyn IntervalChain> {
+        Some(self)
+    }
+}
+
+impl IntervalChain for FourBar {
+    fn pose_interval(
+        &self,
+        linkage: &IntervalLinkage<Interval>,
+        c1: Point<Interval>,
+        sides: [f64; 3],
+    ) -> IntervalPose<Interval> {
+        interval_pose(linkage, c1, sides)
+    }
+
+    fn pose_dual(
+        &self,
+        linkage: &IntervalLinkage<Dual>,
+        c1: Point<Dual>,
+        sides: [f64; 3],
+    ) -> IntervalPose<Dual> {
+        interval_pose(linkage, c1, sides)
+    }
+}
+
+/// The chain over a [`Scalar`] (the module docs' equations; `super::super::interval_pose` has the
+/// triangles): one body for intervals and duals.
+fn interval_pose<T: Scalar>(l: &IntervalLinkage<T>, c1: Point<T>, t: [f64; 3]) -> IntervalPose<T> {
+    let zero = (T::point(0.0), T::point(0.0));
+    let (c2, g1, arm) = last_triangle(c1, l.right_kingpin, l.tie_left, l.arm_right, t[0]);
+    IntervalPose {
+        c1,
+        m1: zero,
+        m2: zero,
+        c2,
+        g: [g1, zero.0, zero.0],
+        arm,
     }
 }
 

@@ -19,6 +19,11 @@
 use nalgebra::Vector2;
 
 use super::super::design::{Design, MAX_SIGNS};
+use super::super::interval::Interval;
+use super::super::interval_dual::{Dual, Scalar};
+use super::super::interval_pose::{
+    IntervalChain, IntervalLinkage, IntervalPose, Point, last_triangle,
+};
 use super::super::kinematics::{
     LANES, Length, MAX_ROWS, Node, Poses, TransmissionJoint, triangulate_lanes,
 };
@@ -108,6 +113,50 @@ impl MechanismModel for RackPinion {
         let r2 = r1 + Vector2::new(r, 0.0);
         let (c2, g2) = triangulate(r2, vehicle.right_kingpin(), b, a, t[1]);
         (c2, [g1, g2, 0.0])
+    }
+
+    fn interval_chain(&self) -> Option<&dyn IntervalChain> {
+        Some(self)
+    }
+}
+
+impl IntervalChain for RackPinion {
+    fn pose_interval(
+        &self,
+        linkage: &IntervalLinkage<Interval>,
+        c1: Point<Interval>,
+        sides: [f64; 3],
+    ) -> IntervalPose<Interval> {
+        interval_pose(linkage, c1, sides)
+    }
+
+    fn pose_dual(
+        &self,
+        linkage: &IntervalLinkage<Dual>,
+        c1: Point<Dual>,
+        sides: [f64; 3],
+    ) -> IntervalPose<Dual> {
+        interval_pose(linkage, c1, sides)
+    }
+}
+
+/// The chain over a [`Scalar`] (the module docs' equations; `super::super::interval_pose` has the
+/// triangles): one body for intervals and duals.
+fn interval_pose<T: Scalar>(l: &IntervalLinkage<T>, c1: Point<T>, t: [f64; 3]) -> IntervalPose<T> {
+    let zero = (T::point(0.0), T::point(0.0));
+    let h = l.rack_height;
+    let rise = h - c1.1;
+    let reach_sq = (l.tie_left.sqr() - rise.sqr()).meet((l.tie_left - rise) * (l.tie_left + rise));
+    let r1 = (c1.0 + reach_sq.sqrt_pos().scale(t[0]), h);
+    let r2 = (r1.0 + l.rack_length, h);
+    let (c2, g2, arm) = last_triangle(r2, l.right_kingpin, l.tie_right, l.arm_right, t[1]);
+    IntervalPose {
+        c1,
+        m1: r1,
+        m2: r2,
+        c2,
+        g: [-reach_sq, g2, zero.0],
+        arm,
     }
 }
 

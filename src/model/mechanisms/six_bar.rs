@@ -12,6 +12,12 @@
 use nalgebra::Vector2;
 
 use super::super::design::{Design, MAX_SIGNS};
+use super::super::interval::Interval;
+use super::super::interval_dual::{Dual, Scalar};
+use super::super::interval_pose::{
+    IntervalChain, IntervalLinkage, IntervalPose, Point, last_triangle,
+    triangulate as triangulate_interval,
+};
 use super::super::kinematics::{
     LANES, Length, MAX_ROWS, Node, Poses, TransmissionJoint, triangulate_lanes,
 };
@@ -103,6 +109,46 @@ impl MechanismModel for SixBar {
         let (d2, g2) = triangulate(d1, pivot, d, c, t[1]); // eq. 7
         let (c2, g3) = triangulate(d2, vehicle.right_kingpin(), b, a, t[2]); // eq. 8
         (c2, [g1, g2, g3])
+    }
+
+    fn interval_chain(&self) -> Option<&dyn IntervalChain> {
+        Some(self)
+    }
+}
+
+impl IntervalChain for SixBar {
+    fn pose_interval(
+        &self,
+        linkage: &IntervalLinkage<Interval>,
+        c1: Point<Interval>,
+        sides: [f64; 3],
+    ) -> IntervalPose<Interval> {
+        interval_pose(linkage, c1, sides)
+    }
+
+    fn pose_dual(
+        &self,
+        linkage: &IntervalLinkage<Dual>,
+        c1: Point<Dual>,
+        sides: [f64; 3],
+    ) -> IntervalPose<Dual> {
+        interval_pose(linkage, c1, sides)
+    }
+}
+
+/// The chain over a [`Scalar`] (the module docs' equations; `super::super::interval_pose` has the
+/// triangles): one body for intervals and duals.
+fn interval_pose<T: Scalar>(l: &IntervalLinkage<T>, c1: Point<T>, t: [f64; 3]) -> IntervalPose<T> {
+    let (d1, g1) = triangulate_interval(c1, l.pivot, l.tie_left, l.crank, t[0]);
+    let (d2, g2) = triangulate_interval(d1, l.pivot, l.crank_base, l.crank, t[1]);
+    let (c2, g3, arm) = last_triangle(d2, l.right_kingpin, l.tie_right, l.arm_right, t[2]);
+    IntervalPose {
+        c1,
+        m1: d1,
+        m2: d2,
+        c2,
+        g: [g1, g2, g3],
+        arm,
     }
 }
 
