@@ -60,10 +60,11 @@ fn beta_problem() -> Problem {
     Problem::new(objective, &lower, &upper, &fixed)
 }
 
-/// A stage that records the evaluations it was left (its limit minus what was used on entry)
-/// and spends none.
+/// A stage that records the evaluations it was left (its limit minus what was used on entry),
+/// spends `spend` of them at its first start and stops `converged`.
 struct Probe {
     left: Arc<Mutex<Option<u64>>>,
+    spend: u64,
 }
 
 impl Solver for Probe {
@@ -74,6 +75,9 @@ impl Solver for Probe {
         starts: &[Vec<f64>],
     ) -> SolverOutput {
         *self.left.lock().unwrap() = Some(evaluator.limit() - evaluator.used());
+        for _ in 0..self.spend {
+            evaluator.value(&starts[0]);
+        }
         SolverOutput {
             stop: StopReason::Converged,
             candidates: starts.to_vec(),
@@ -81,11 +85,12 @@ impl Solver for Probe {
     }
 }
 
-/// Handed one start, the least-squares stage of a chain refines it to the minimizer of `F`
-/// (located by golden section), stops `converged`, and the next stage gets what it left of its
-/// 90 % share; run on its own (or as the last stage) it multistarts to the end of the budget.
+/// What a stage that stops early leaves of its share moves on: a first stage that spends 50 of its
+/// 1800 and converges leaves the second all but those 50. A least-squares stage multistarts to
+/// the end of its share (its random restarts find basins the stage before missed), refining the
+/// start it was handed to the minimizer of `F` (located by golden section) on the way.
 #[test]
-fn a_converged_least_squares_stage_hands_its_share_on() {
+fn a_stage_that_stops_early_hands_its_share_on_and_sqp_spends_its_own() {
     let problem = beta_problem();
     let f = |beta: f64| {
         let mut x = PUBLIC_DESIGN;
@@ -95,22 +100,22 @@ fn a_converged_least_squares_stage_hands_its_share_on() {
     let beta_star = golden(f, problem.lower()[0], problem.upper()[0], 1e-10);
     let budget = 2_000;
     let start = vec![problem.lower()[0] + 0.5];
+    let probe = |left: &Arc<Mutex<Option<u64>>>, spend| {
+        Box::new(Probe {
+            left: left.clone(),
+            spend,
+        }) as Box<dyn Solver + Send + Sync>
+    };
 
-    // As a stage with a later one: refines its start and stops.
-    let mut evaluator = Evaluator::new(&problem, (budget as f64 * 0.9) as u64);
-    let output = sqp(SqpObjective::LeastSquares).solve_stage(
-        &mut evaluator,
-        &mut rng(3),
-        std::slice::from_ref(&start),
-        true,
-    );
-    assert_eq!(output.stop, StopReason::Converged);
-    let used = evaluator.used();
-    assert!(used < budget / 10, "{used} evaluations for one local run");
-    let (_, z) = evaluator.best().expect("evaluated");
-    assert!((z[0] - beta_star).abs() <= 1e-5, "{} vs {beta_star}", z[0]);
+    let (first, second) = (Arc::new(Mutex::new(None)), Arc::new(Mutex::new(None)));
+    let chain = Chain {
+        stages: vec![(probe(&first, 50), 0.9), (probe(&second, 0), 0.1)],
+    };
+    let mut evaluator = Evaluator::new(&problem, budget);
+    chain.solve(&mut evaluator, &mut rng(3), std::slice::from_ref(&start));
+    assert_eq!(first.lock().unwrap().expect("the first ran"), 1_800);
+    assert_eq!(second.lock().unwrap().expect("the second ran"), budget - 50);
 
-    // In a chain the probe after it is left the whole rest of the budget.
     let left = Arc::new(Mutex::new(None));
     let chain = Chain {
         stages: vec![
@@ -118,27 +123,16 @@ fn a_converged_least_squares_stage_hands_its_share_on() {
                 Box::new(sqp(SqpObjective::LeastSquares)) as Box<dyn Solver + Send + Sync>,
                 0.9,
             ),
-            (Box::new(Probe { left: left.clone() }), 0.1),
+            (probe(&left, 0), 0.1),
         ],
     };
     let mut evaluator = Evaluator::new(&problem, budget);
     chain.solve(&mut evaluator, &mut rng(3), std::slice::from_ref(&start));
     let left = left.lock().unwrap().expect("the probe ran");
-    assert_eq!(
-        left,
-        budget - used,
-        "the probe is left all but the local run"
-    );
-
-    // On its own it spends the budget on restarts.
-    let mut evaluator = Evaluator::new(&problem, budget);
-    let output = sqp(SqpObjective::LeastSquares).solve(
-        &mut evaluator,
-        &mut rng(3),
-        std::slice::from_ref(&start),
-    );
-    assert_eq!(output.stop, StopReason::Budget);
-    assert!(evaluator.used() >= budget);
+    // sqp spends its 1800 to the end (restarting), overshooting by a few trials at most.
+    assert!((150..=200).contains(&left), "the probe is left {left}");
+    let (_, z) = evaluator.best().expect("evaluated");
+    assert!((z[0] - beta_star).abs() <= 1e-5, "{} vs {beta_star}", z[0]);
 }
 
 /// The minimax result always carries a computed certificate: cut short by the budget it is not

@@ -20,8 +20,7 @@ pub struct Chain {
 impl Solver for Chain {
     /// Stage `i` may use evaluations up to the cumulative share of the budget; the last stage
     /// takes whatever is left, so what a stage that converged early leaves of its share moves on
-    /// to the stages after it ([`Solver::solve_stage`]; the least-squares `sqp` stops once it has
-    /// refined the starts it was handed). Each stage starts from the previous stage's candidates
+    /// to the stages after it (a solver that converged, as `nelder_mead` may). Each stage starts from the previous stage's candidates
     /// (and, for a minimax stage, every earlier stage's result after them).
     fn solve(
         &self,
@@ -51,8 +50,7 @@ impl Solver for Chain {
                     }
                 }
             }
-            let hands_on = i + 1 < self.stages.len();
-            let output = stage.solve_stage(evaluator, rng, &stage_starts, hands_on);
+            let output = stage.solve(evaluator, rng, &stage_starts);
             stop = output.stop;
             if !output.candidates.is_empty() {
                 candidates = output.candidates;

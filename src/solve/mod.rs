@@ -572,21 +572,6 @@ pub trait Solver {
         starts: &[Vec<f64>],
     ) -> SolverOutput;
 
-    /// As [`Solver::solve`], as a stage of a chain with a later stage (`hands_on`): a solver that
-    /// can tell it has refined what it was handed to convergence may stop there (stop
-    /// `converged`), and the chain gives what it leaves of its share to the next stage
-    /// (docs/solvers.md#chains). By default, [`Solver::solve`].
-    fn solve_stage(
-        &self,
-        evaluator: &mut Evaluator<'_>,
-        rng: &mut ChaCha8Rng,
-        starts: &[Vec<f64>],
-        hands_on: bool,
-    ) -> SolverOutput {
-        let _ = hands_on;
-        self.solve(evaluator, rng, starts)
-    }
-
     /// What it minimizes (least squares unless it says otherwise).
     fn objective_kind(&self) -> ObjectiveKind {
         ObjectiveKind::LeastSquares

@@ -464,27 +464,15 @@ fn add_candidate(candidates: &mut Vec<(f64, Vec<f64>)>, ranges: &[f64], merit: f
 }
 
 impl Solver for Sqp {
+    /// Multistart until the budget is spent: the starts handed in (up to `starts`), then random
+    /// points. In a chain that is the stage's share: its random restarts are what find a narrow
+    /// best basin that the previous stage missed (the six-bar's and the rack's under alignment,
+    /// docs/solvers.md#chains).
     fn solve(
         &self,
         evaluator: &mut Evaluator<'_>,
         rng: &mut ChaCha8Rng,
         starts: &[Vec<f64>],
-    ) -> SolverOutput {
-        self.solve_stage(evaluator, rng, starts, false)
-    }
-
-    /// With `hands_on` (a chain stage with a later stage), the least-squares solver stops
-    /// (`converged`) once it has refined the starts it was handed (up to `starts`) instead of
-    /// restarting from random points: its random restarts rarely beat a previous stage's best
-    /// basin, and the later stage (a minimax refinement whose exchange may need many times its
-    /// own share to converge, docs/solvers.md#chains) gets what it leaves. With no start handed
-    /// in, or as a last stage, it multistarts until the budget is spent.
-    fn solve_stage(
-        &self,
-        evaluator: &mut Evaluator<'_>,
-        rng: &mut ChaCha8Rng,
-        starts: &[Vec<f64>],
-        hands_on: bool,
     ) -> SolverOutput {
         let problem = evaluator.problem();
         if problem.dimension() == 0 {
@@ -502,20 +490,12 @@ impl Solver for Sqp {
             return self.solve_minimax(evaluator, rng, starts);
         }
         let ranges = Self::ranges(problem);
-        let handed = starts.len().min(self.settings.starts);
         let mut given = starts.iter().take(self.settings.starts);
         let mut candidates: Vec<(f64, Vec<f64>)> = Vec::new();
-        let mut refined = 0;
-        let mut stop = StopReason::Budget;
         while !evaluator.exhausted() {
-            if hands_on && handed > 0 && refined == handed {
-                stop = StopReason::Converged;
-                break;
-            }
             let start = problem.start(given.next(), rng);
             let local = self.refine(evaluator, &start);
             add_candidate(&mut candidates, &ranges, local.merit, &local.z);
-            refined += 1;
         }
         let mut candidates: Vec<Vec<f64>> = candidates.into_iter().map(|(_, z)| z).collect();
         if candidates.is_empty()
@@ -523,7 +503,10 @@ impl Solver for Sqp {
         {
             candidates.push(best.to_vec());
         }
-        SolverOutput { stop, candidates }
+        SolverOutput {
+            stop: StopReason::Budget,
+            candidates,
+        }
     }
 
     fn objective_kind(&self) -> ObjectiveKind {
