@@ -180,6 +180,108 @@ fn active_set(point: &Assessed, band: f64) -> Vec<usize> {
     set
 }
 
+/// A solved exchange QP: the scaled step, the linear model's maximum over the active set, the
+/// model merit (with the curvature term), the constraint rows binding at the step and the
+/// Lagrangian weights of the active error rows.
+struct ExchangeStep {
+    u: Vec<f64>,
+    model_max: f64,
+    model_merit: f64,
+    binding: Vec<usize>,
+    weights: Vec<(usize, f64)>,
+}
+
+/// An accepted step, kept until the sweep is linearized at its end: the scaled step `s` and the
+/// Lagrangian's gradient `sum_j w_j E_j S` at its start, with the weights `w_j` of the QP that
+/// chose it.
+struct Moved {
+    step: Vec<f64>,
+    weights: Vec<(usize, f64)>,
+    gradient: Vec<f64>,
+}
+
+impl Moved {
+    fn new(
+        from: &[f64],
+        to: &[f64],
+        ranges: &[f64],
+        weights: Vec<(usize, f64)>,
+        scaled_errors: &DMatrix<f64>,
+    ) -> Moved {
+        let step = from
+            .iter()
+            .zip(to)
+            .zip(ranges)
+            .map(|((a, b), s)| (b - a) / s)
+            .collect();
+        let gradient = lagrangian_gradient(&weights, scaled_errors);
+        Moved {
+            step,
+            weights,
+            gradient,
+        }
+    }
+
+    /// Powell's damped BFGS update of the Lagrangian Hessian `B` (scaled variables) with `s`
+    /// and `y = sum_j w_j (E_j(z + d) - E_j(z)) S` (Nocedal & Wright, Numerical Optimization,
+    /// 2nd ed., Procedure 18.2): where `s'y < 0.2 s'Bs`, `y` is replaced by `theta y + (1 -
+    /// theta) B s` so that `B` stays positive definite. The first update starts from
+    /// `B = (y'y / s'y) I` (their eq. 6.20; `|y| / |s|` when `s'y <= 0`).
+    fn update(self, hessian: &mut DMatrix<f64>, scaled_errors: &DMatrix<f64>) {
+        if self.weights.is_empty() {
+            return;
+        }
+        let n = self.step.len();
+        let s = DVector::from_vec(self.step);
+        let after = lagrangian_gradient(&self.weights, scaled_errors);
+        let y = DVector::from_iterator(n, after.iter().zip(&self.gradient).map(|(a, b)| a - b));
+        let (ss, yy, sy) = (s.dot(&s), y.dot(&y), s.dot(&y));
+        if !(ss > 0.0 && yy > 0.0) || !(ss.is_finite() && yy.is_finite()) {
+            return;
+        }
+        if hessian.iter().all(|v| *v == 0.0) {
+            let scale = if sy > 0.0 { yy / sy } else { (yy / ss).sqrt() };
+            hessian.fill_with_identity();
+            hessian.scale_mut(scale);
+        }
+        let bs = &*hessian * &s;
+        let sbs = s.dot(&bs);
+        if !(sbs > 0.0) {
+            return;
+        }
+        let theta = if sy >= 0.2 * sbs {
+            1.0
+        } else {
+            0.8 * sbs / (sbs - sy)
+        };
+        let r = &y * theta + &bs * (1.0 - theta);
+        let sr = s.dot(&r);
+        if !(sr > 0.0 && sr.is_finite()) {
+            return;
+        }
+        *hessian += &r * r.transpose() / sr - &bs * bs.transpose() / sbs;
+    }
+}
+
+/// `sum_j w_j E_j S` over the weighted rows.
+fn lagrangian_gradient(weights: &[(usize, f64)], scaled_errors: &DMatrix<f64>) -> Vec<f64> {
+    let mut g = vec![0.0; scaled_errors.ncols()];
+    for &(j, w) in weights {
+        for (i, gi) in g.iter_mut().enumerate() {
+            *gi += w * scaled_errors[(j, i)];
+        }
+    }
+    g
+}
+
+/// `u' H u`.
+fn quadratic_form(h: &DMatrix<f64>, u: &[f64]) -> f64 {
+    let n = u.len();
+    (0..n)
+        .map(|i| u[i] * (0..n).map(|k| h[(i, k)] * u[k]).sum::<f64>())
+        .sum()
+}
+
 /// The linearization state of a point: the sweep's error rows in the scaled step and its
 /// constraint rows as least squares reads them.
 struct State {
@@ -242,7 +344,9 @@ impl Sqp {
         state: &State,
         radius: f64,
         binding: &[usize],
-    ) -> Option<(Vec<f64>, f64, f64, Vec<usize>)> {
+        hessian: &DMatrix<f64>,
+        correction: &[(usize, f64)],
+    ) -> Option<ExchangeStep> {
         let n = point.z.len();
         let data = self.step_data(&state.sweep_problem, &point.z, &state.constraints, radius);
         let active = active_set(point, self.settings.exchange_band);
@@ -252,7 +356,10 @@ impl Sqp {
         let nv = n + 2 + auxiliary;
         let mut p = DMatrix::zeros(nv, nv);
         for i in 0..n {
-            p[(i, i)] = self.settings.regularization;
+            for k in 0..n {
+                p[(i, k)] = hessian[(i, k)];
+            }
+            p[(i, i)] += self.settings.regularization;
         }
         let mut q = vec![0.0; nv];
         q[n] = 1.0 / point.criterion().max(f64::MIN_POSITIVE);
@@ -262,8 +369,13 @@ impl Sqp {
             None => {
                 let mut extra = Vec::with_capacity(2 * active.len());
                 for &j in &active {
-                    // eps_j + E_j S u <= t and -(eps_j + E_j S u) <= t.
-                    let eps = point.sweep.samples[j].error_deg;
+                    // eps_j + E_j S u <= t and -(eps_j + E_j S u) <= t (eps_j moved by the
+                    // second-order correction r_j, when one is given).
+                    let r = correction
+                        .iter()
+                        .find(|(k, _)| *k == j)
+                        .map_or(0.0, |(_, r)| *r);
+                    let eps = point.sweep.samples[j].error_deg + r;
                     let mut plus = vec![0.0; nv];
                     let mut minus = vec![0.0; nv];
                     for i in 0..n {
@@ -302,12 +414,70 @@ impl Sqp {
             .map(|c| c.max(0.0).powi(2))
             .sum::<f64>()
             .sqrt();
-        Some((
+        // The curvature term of the QP's objective in degrees (the objective is `t / M`).
+        let curvature = 0.5 * quadratic_form(hessian, &u) * point.criterion();
+        // The Lagrangian's weight of each error row: the multiplier of `eps_j + E_j S u <= t`
+        // less that of `-(eps_j + E_j S u) <= t` (the robust criterion's rows are not these).
+        let weights = match &state.robust {
+            Some(_) => Vec::new(),
+            None => active
+                .iter()
+                .enumerate()
+                .map(|(k, &j)| {
+                    (
+                        j,
+                        solution.extra_duals[2 * k] - solution.extra_duals[2 * k + 1],
+                    )
+                })
+                .collect(),
+        };
+        Some(ExchangeStep {
             u,
             model_max,
-            model_max + self.settings.violation_price * violation,
-            solution.binding,
-        ))
+            model_merit: model_max + self.settings.violation_price * violation + curvature,
+            binding: solution.binding,
+            weights,
+        })
+    }
+
+    /// The second-order correction of a step `u` whose trial fell short of its model (Fletcher,
+    /// Practical Methods of Optimization, 2nd ed., sec. 14.4): each active error's model is moved
+    /// by what the trial showed its linearization missed, `r_j = eps_j(z + S u) - eps_j(z) - E_j
+    /// S u`, and the QP solved again at `z`; the corrected trial (counted) is then judged
+    /// against the first step's prediction. The active errors' curvatures differ in sign along a
+    /// valley of the max, so a linear model that equalizes them overshoots some: without the
+    /// correction the region stays where that miss is a third of the step's gain, and the run
+    /// crawls (on the paper's (-1, 1, -1), 4.7e-3 cm of `a` per linearization).
+    #[allow(clippy::too_many_arguments)]
+    fn corrected_trial(
+        &self,
+        evaluator: &mut Evaluator<'_>,
+        problem: &Problem,
+        point: &Assessed,
+        state: &State,
+        radius: f64,
+        hessian: &DMatrix<f64>,
+        u: &[f64],
+        trial: &Assessed,
+    ) -> Option<Assessed> {
+        let n = u.len();
+        let correction: Vec<(usize, f64)> = active_set(point, self.settings.exchange_band)
+            .into_iter()
+            .map(|j| {
+                let row = state.scaled_errors.row(j);
+                let linear: f64 = point.sweep.samples[j].error_deg
+                    + (0..n).map(|i| row[i] * u[i]).sum::<f64>();
+                (j, trial.sweep.samples[j].error_deg - linear)
+            })
+            .collect();
+        if !correction.iter().all(|(_, r)| r.is_finite()) {
+            return None;
+        }
+        let step =
+            self.exchange_step(problem, point, state, radius, &[], hessian, &correction)?;
+        let ranges = Self::ranges(problem);
+        let z = trial_point(problem, &point.z, &step.u, &ranges);
+        Some(Assessed::at(evaluator, z, false))
     }
 
     /// The certificate gap at `point` (`M` minus the model maximum of the exchange's QP there,
@@ -316,10 +486,9 @@ impl Sqp {
     fn certificate_gap(&self, evaluator: &mut Evaluator<'_>, point: &Assessed) -> f64 {
         let problem = evaluator.problem();
         let state = self.minimax_state(evaluator, point);
-        self.exchange_step(problem, point, &state, self.settings.initial_radius, &[])
-            .map_or(f64::NAN, |(_, model_max, _, _)| {
-                point.criterion() - model_max
-            })
+        let flat = DMatrix::zeros(point.z.len(), point.z.len());
+        self.exchange_step(problem, point, &state, self.settings.initial_radius, &[], &flat, &[])
+            .map_or(f64::NAN, |step| point.criterion() - step.model_max)
     }
 
     /// One exchange run from `start`; returns the best feasible point it met (if any) and where
@@ -340,11 +509,22 @@ impl Sqp {
         }
         let mut radius = settings.initial_radius;
         let mut binding = Vec::new();
+        let n = point.z.len();
+        let mut hessian = DMatrix::zeros(n, n);
+        let mut moved: Option<Moved> = None;
         'outer: while !evaluator.exhausted() {
             let state = self.minimax_state(evaluator, &point);
+            if let Some(m) = moved.take() {
+                m.update(&mut hessian, &state.scaled_errors);
+            }
             while !evaluator.exhausted() {
-                let Some((u, model_max, model_merit, bound)) =
-                    self.exchange_step(problem, &point, &state, radius, &binding)
+                let Some(ExchangeStep {
+                    u,
+                    model_max,
+                    model_merit,
+                    binding: bound,
+                    weights,
+                }) = self.exchange_step(problem, &point, &state, radius, &binding, &hessian, &[])
                 else {
                     radius *= settings.shrink;
                     if radius < settings.min_radius {
@@ -367,13 +547,35 @@ impl Sqp {
                     radius *= settings.shrink;
                 } else {
                     let trial_z = trial_point(problem, &point.z, &u, &ranges);
-                    let trial = Assessed::at(evaluator, trial_z, point.robust.is_some());
-                    let trial_merit = self.minimax_merit(&trial);
-                    let ratio = (merit - trial_merit) / predicted;
+                    let mut trial = Assessed::at(evaluator, trial_z, point.robust.is_some());
+                    let mut trial_merit = self.minimax_merit(&trial);
+                    let mut ratio = (merit - trial_merit) / predicted;
+                    if ratio < settings.good_ratio
+                        && !weights.is_empty()
+                        && trial.sweep.max_abs_deg.is_finite()
+                        && !evaluator.exhausted()
+                        && let Some(corrected) = self.corrected_trial(
+                            evaluator, problem, &point, &state, radius, &hessian, &u, &trial,
+                        )
+                    {
+                        let corrected_merit = self.minimax_merit(&corrected);
+                        if corrected_merit < trial_merit {
+                            trial = corrected;
+                            trial_merit = corrected_merit;
+                            ratio = (merit - trial_merit) / predicted;
+                        }
+                    }
                     let (accepted, next) =
                         settings.judge(ratio, merit, trial_merit, on_boundary, radius);
                     radius = next;
                     if accepted {
+                        moved = Some(Moved::new(
+                            &point.z,
+                            &trial.z,
+                            &ranges,
+                            weights,
+                            &state.scaled_errors,
+                        ));
                         if trial.feasible()
                             && best
                                 .as_ref()
@@ -426,6 +628,8 @@ impl Sqp {
         let mut candidates: Vec<(f64, Vec<f64>)> = Vec::new();
         // The points an exchange was resumed from (without least squares first).
         let mut resumed: Vec<Vec<f64>> = Vec::new();
+        // The points an exchange began from.
+        let mut exchanged: Vec<Vec<f64>> = Vec::new();
         while !evaluator.exhausted() {
             // An uncertified best (an assessed start never refined, or the best of a run that
             // ended elsewhere) is refined by the exchange itself before any further start.
@@ -447,6 +651,12 @@ impl Sqp {
                 }
                 Assessed::at(evaluator, local.z, robust)
             };
+            if exchanged.contains(&from.z) {
+                // A least-squares run that ended where an exchange already began (the chain's
+                // least-squares result handed in and refined again) would repeat that exchange.
+                continue;
+            }
+            exchanged.push(from.z.clone());
             let (found, end) = self.exchange_run(evaluator, from);
             if let Some(point) = found {
                 add_candidate(&mut candidates, &ranges, point.criterion(), &point.z);

@@ -55,6 +55,9 @@ pub(super) struct QpSolution {
     /// to start the next QP of the same local run from (its active set changes little from step
     /// to step).
     pub(super) binding: Vec<usize>,
+    /// The multipliers (clarabel's duals, `>= 0`) of the extra rows, in their order: what the
+    /// exchange's Lagrangian Hessian is updated with (`minimax.rs`).
+    pub(super) extra_duals: Vec<f64>,
 }
 
 impl Sqp {
@@ -154,17 +157,21 @@ impl Sqp {
         let sigma = q.len() - 1;
         let candidates = Self::rows_that_can_bind(data);
         let violation = |i: usize, v: &[f64]| data.excess(i, v, v[sigma]);
-        let solution = |v: Vec<f64>, set: &[usize]| {
+        let solution = |(v, extra_duals): (Vec<f64>, Vec<f64>), set: &[usize]| {
             let binding = set
                 .iter()
                 .copied()
                 .filter(|&i| violation(i, &v) >= -BINDING_TOLERANCE)
                 .collect();
-            QpSolution { v, binding }
+            QpSolution {
+                v,
+                binding,
+                extra_duals,
+            }
         };
         if every_row {
-            let v = self.solve_with_rows(data, p_upper, q, extra, &candidates)?;
-            return Some(solution(v, &candidates));
+            let solved = self.solve_with_rows(data, p_upper, q, extra, &candidates)?;
+            return Some(solution(solved, &candidates));
         }
         let mut in_set = vec![false; data.rows.nrows()];
         let add = |in_set: &mut Vec<bool>, rows: &[usize], v: &[f64]| {
@@ -190,14 +197,15 @@ impl Sqp {
         }
         loop {
             let set: Vec<usize> = candidates.iter().copied().filter(|&i| in_set[i]).collect();
-            let v = self.solve_with_rows(data, p_upper, q, extra, &set)?;
-            if !add(&mut in_set, &candidates, &v) {
-                return Some(solution(v, &set));
+            let solved = self.solve_with_rows(data, p_upper, q, extra, &set)?;
+            if !add(&mut in_set, &candidates, &solved.0) {
+                return Some(solution(solved, &set));
             }
         }
     }
 
-    /// One clarabel QP with the constraint rows `kept` (indices into `data.rows`).
+    /// One clarabel QP with the constraint rows `kept` (indices into `data.rows`): its solution
+    /// and the duals of the extra rows.
     fn solve_with_rows(
         &self,
         data: &StepData,
@@ -205,7 +213,7 @@ impl Sqp {
         q: &[f64],
         extra: &[(Vec<f64>, f64)],
         kept: &[usize],
-    ) -> Option<Vec<f64>> {
+    ) -> Option<(Vec<f64>, Vec<f64>)> {
         let nv = q.len();
         let n = data.lower.len();
         let sigma = nv - 1;
@@ -261,7 +269,8 @@ impl Sqp {
         match solver.solution.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
                 let v = solver.solution.x.clone();
-                v.iter().all(|x| x.is_finite()).then_some(v)
+                let duals = solver.solution.z[2 * n..2 * n + extra.len()].to_vec();
+                v.iter().all(|x| x.is_finite()).then_some((v, duals))
             }
             _ => None,
         }
