@@ -253,3 +253,47 @@ fn a_chain_never_reports_worse_than_any_stage_by_its_last_stage_objective() {
     // The invariant is not vacuous: most configurations have a design that meets the constraints.
     assert!(feasible_runs >= 8, "{feasible_runs}");
 }
+
+/// The committed `results/paper/` (-1, 1, -1) `ga+sqp+minimax` result of the linear exchange
+/// (replicate 0 at 740bee0: 0.440359444 deg, gap 1.2e-4 deg after its whole share) lies on the
+/// floor of a valley of `M`: fewer active extrema than the `n_free + 1 = 7` that would fix it.
+/// The linear exchange crawled along it at a region of 3.9e-4; with the Lagrangian's Hessian
+/// model and the second-order correction (docs/solvers.md#sqp) the exchange must reach the
+/// valley's stationary point from there, certified (gap within 1e-6 deg of zero), at the
+/// 0.44034008 deg that 10 of 10 seeds of the whole chain reached from their own GA runs.
+#[test]
+fn the_exchange_reaches_a_stationary_point_along_a_valley_of_the_maximum() {
+    let t = Configuration::new([-1, 1, -1]).unwrap();
+    let problem = Problem::new(
+        paper_objective(t),
+        &LOWER,
+        &UPPER,
+        &std::collections::BTreeMap::new(),
+    );
+    let start: Design = [
+        15.46762992679626,
+        49.999999966263786,
+        18.781019307886385,
+        5.000000030683539,
+        1.6742379398168534,
+        267.7748630196738,
+        0.0,
+        0.0,
+    ];
+    let start_error = dense_sweep(problem.objective(), &start).max_abs_deg;
+    assert!((start_error - 0.4403594435).abs() <= 1e-9, "{start_error}");
+    let mut evaluator = Evaluator::new(&problem, 10_000);
+    sqp(SqpObjective::Minimax).solve(&mut evaluator, &mut rng(1), &[problem.free_part(&start)]);
+    let (_, z) = evaluator.result().expect("evaluated");
+    let x = problem.design(z);
+    let error = minimax_objective(&problem, &x).expect("feasible");
+    let certificate = evaluator
+        .certificate()
+        .expect("a minimax run certifies its result");
+    println!(
+        "start {start_error}, exchange {error}, {certificate:?}, {} evaluations",
+        evaluator.used()
+    );
+    assert!(certificate.gap_deg.abs() <= 1e-6, "{certificate:?}");
+    assert!(error <= 0.4403401, "{error} from {start_error}");
+}

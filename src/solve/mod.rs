@@ -532,12 +532,20 @@ pub struct Certificate {
 }
 
 impl Certificate {
-    /// True when the gap is at most [`CERTIFICATE_TOLERANCE_DEG`]: the linearized problem
-    /// promises nothing more at the result, a stationary point of the exchange
-    /// (docs/solvers.md#sqp). A `NaN` gap (no QP solved at the result) certifies nothing.
+    /// True when the gap certifies the result ([`gap_certifies`]).
     pub fn certified(&self) -> bool {
-        self.gap_deg <= CERTIFICATE_TOLERANCE_DEG
+        gap_certifies(self.gap_deg)
     }
+}
+
+/// True when a certificate gap is within [`CERTIFICATE_TOLERANCE_DEG`] of zero: the linearized
+/// problem neither promises a reduction at the result (a positive gap) nor had to give up error
+/// to meet its linearized constraints there (a negative gap, the QP's maximum above `M`: the
+/// result sits where the constraints' model pushes it off, not at a stationary point); both
+/// vanish at a stationary point of the exchange (docs/solvers.md#sqp). A `NaN` gap (no QP solved
+/// at the result) certifies nothing.
+pub fn gap_certifies(gap_deg: f64) -> bool {
+    gap_deg.abs() <= CERTIFICATE_TOLERANCE_DEG
 }
 
 /// The largest certificate gap (degrees) at which a minimax result is certified: the exchange's

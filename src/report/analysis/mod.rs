@@ -44,7 +44,7 @@ use crate::experiment::anytime;
 use crate::experiment::manifest::ReportSettings;
 use crate::experiment::records::RunRecord;
 use crate::model::{Metrics, Status, Turns};
-use crate::solve::CERTIFICATE_TOLERANCE_DEG;
+use crate::solve::gap_certifies;
 
 pub use crate::report::results::Key;
 pub use built::{Built, BuiltBox, BuiltStats, most_robust};
@@ -130,8 +130,8 @@ pub struct GroupStats {
     /// of those runs; `NaN` without one.
     pub right_lock_deg: f64,
     /// Ok runs of a minimax solver that stopped uncertified: a certificate gap
-    /// (`minimax_gap_deg`) above [`CERTIFICATE_TOLERANCE_DEG`] or none stated, so their error is
-    /// not a local optimum's (docs/solvers.md#sqp).
+    /// (`minimax_gap_deg`) that [`gap_certifies`] rejects (beyond 1e-4 deg of zero, either sign)
+    /// or none stated, so their error is not a local optimum's (docs/solvers.md#sqp).
     pub uncertified: usize,
 }
 
@@ -234,10 +234,7 @@ impl GroupStats {
                 .filter(|r| {
                     is_ok(r) && matches!(r.objective_kind.as_str(), "minimax" | "robust_minimax")
                 })
-                .filter(|r| {
-                    !r.minimax_gap_deg
-                        .is_some_and(|gap| gap <= CERTIFICATE_TOLERANCE_DEG)
-                })
+                .filter(|r| !r.minimax_gap_deg.is_some_and(gap_certifies))
                 .count(),
         }
     }

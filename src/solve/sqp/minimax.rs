@@ -30,22 +30,42 @@
 //! `sigma`; `qp.rs`), each step solves the epigraph QP
 //!
 //! ```text
-//! minimize_{u, t, sigma}  t / M(z) + 1/2 mu |u|^2 + rho_s sigma
+//! minimize_{u, t, sigma}  t / M(z) + 1/2 u' (B + mu I) u + rho_s sigma
 //! subject to              -t <= eps_j + E_j S u <= t                 (j in A)
 //!                         the bounds, trust region and constraint rows of least squares
 //! ```
 //!
+//! `B` is a quasi-Newton model of the Lagrangian's Hessian `sum_j w_j d^2 eps_j / du^2` (scaled
+//! variables), with `w_j` the QP's multiplier of `eps_j + E_j S u <= t` less that of
+//! `-(eps_j + E_j S u) <= t` (clarabel's duals; they sum to `1 / M` in magnitude): zero at the
+//! start of a local run (the step is then the linear exchange's), updated after each accepted step
+//! by Powell's damped BFGS with `s` the scaled step and `y = sum_j w_j (E_j(z + S s) - E_j(z)) S`
+//! (Nocedal & Wright 2006, Procedure 18.2), so it stays positive definite. Without it a minimax
+//! optimum with fewer than `n_free + 1` active extrema (a valley of `M`, where curvature and not
+//! the active set fixes the answer) is approached linearly: the committed paper (-1, 1, -1) run
+//! spent its whole share at a region of 3.9e-4 on the valley's floor.
+//!
 //! Its model of the merit is `Phi_m(u) = max_{j in A} |eps_j + E_j S u| + rho_v
-//! sqrt(sum_i max(0, c_i + C_i S u)^2)` over every sweep constraint row. A trial point is evaluated
-//! on the whole dense sweep and accepted on `(Phi(z) - Phi(z + S u)) / (Phi(z) - Phi_m(u))` with
-//! the trust-region rules of least squares; after an accepted step the sweep is linearized there
-//! and the active set rebuilt from its sweep, so extrema that appear enter and points that stopped
-//! being extrema leave.
+//! sqrt(sum_i max(0, c_i + C_i S u)^2) + 1/2 M(z) u' B u` over every sweep constraint row. A trial
+//! point is evaluated on the whole dense sweep and accepted on the ratio of the merit's actual
+//! reduction `Phi(z) - Phi(z + S u)` to the predicted `Phi(z) - Phi_m(u)`, with the trust-region
+//! rules of least squares. A trial that gains less than `good_ratio` of its prediction is first
+//! corrected to second order (Fletcher 1987, sec. 14.4): each active error's model is moved by
+//! what the trial showed its linearization missed, `r_j = eps_j(z + S u) - (eps_j + E_j S u)`,
+//! the QP solved again at `z` and that trial (one more dense sweep) taken instead when its merit
+//! is lower, judged against the first prediction. The active errors bend apart along a valley, so
+//! a step that equalizes their linear models overshoots some of them; the correction equalizes
+//! them to second order and lets the region grow. After an accepted step the sweep is linearized
+//! there and the active set rebuilt from its sweep, so extrema that appear enter and points that
+//! stopped being extrema leave. A start whose least-squares run ends where an exchange already
+//! began is not exchanged again.
 //!
 //! # The certificate
 //!
 //! At each point where a QP is solved, `gap = M(z) - max_{j in A} |eps_j + E_j S u|` (degrees):
-//! how much the linearized problem still promised there. A local run ends when the predicted
+//! how much the linearized problem still promised there (negative where the QP gave up error to
+//! meet its linearized constraints; a result is certified when `|gap| <= 1e-4` deg,
+//! [`crate::solve::gap_certifies`]). A local run ends when the predicted
 //! reduction is below `tolerance Phi(z)` with the step inside the region (stationary; then the gap
 //! is about zero), or when the region falls below `min_radius`. The result's gap and its number of
 //! active extrema (local maxima within [`ACTIVE_EXTREMUM_TOLERANCE`] of `M`; about `n_free + 1`
@@ -58,8 +78,8 @@
 //! stage's result: `chain.rs`). Starts are assessed even when the budget is spent (a chain's
 //! earlier results must be judged), so the stage may overshoot by `1 + ceil(m / n)` evaluations
 //! per start. Then each start (up to `starts`, then random points) is refined by least squares and
-//! by the exchange. Costs, all through the [`Evaluator`]: a trial is `F` (one evaluation) and a
-//! dense sweep (`ceil(m / n)`); a linearization of the sweep `n_free (ceil(m / n) + 1)` (the
+//! by the exchange. Costs, all through the [`Evaluator`]: a trial (or a corrected trial) is `F`
+//! (one evaluation) and a dense sweep (`ceil(m / n)`); a linearization of the sweep `n_free (ceil(m / n) + 1)` (the
 //! sweep's rows and the precision points').
 //!
 //! The sweep is the metrics' grid, so the objective is exactly the reported `max_err_deg` (and
@@ -236,7 +256,7 @@ impl Moved {
         let after = lagrangian_gradient(&self.weights, scaled_errors);
         let y = DVector::from_iterator(n, after.iter().zip(&self.gradient).map(|(a, b)| a - b));
         let (ss, yy, sy) = (s.dot(&s), y.dot(&y), s.dot(&y));
-        if !(ss > 0.0 && yy > 0.0) || !(ss.is_finite() && yy.is_finite()) {
+        if ss <= 0.0 || yy <= 0.0 || !ss.is_finite() || !yy.is_finite() {
             return;
         }
         if hessian.iter().all(|v| *v == 0.0) {
@@ -246,7 +266,7 @@ impl Moved {
         }
         let bs = &*hessian * &s;
         let sbs = s.dot(&bs);
-        if !(sbs > 0.0) {
+        if sbs.is_nan() || sbs <= 0.0 {
             return;
         }
         let theta = if sy >= 0.2 * sbs {
@@ -261,6 +281,15 @@ impl Moved {
         }
         *hessian += &r * r.transpose() / sr - &bs * bs.transpose() / sbs;
     }
+}
+
+/// The second-order terms of one exchange QP: the Lagrangian's Hessian model `B` (scaled
+/// variables; zero for the linear exchange) and the second-order correction `r_j` of active
+/// errors (empty for a first trial), both from the module docs.
+#[derive(Clone, Copy)]
+struct SecondOrder<'a> {
+    hessian: &'a DMatrix<f64>,
+    correction: &'a [(usize, f64)],
 }
 
 /// `sum_j w_j E_j S` over the weighted rows.
@@ -344,8 +373,10 @@ impl Sqp {
         state: &State,
         radius: f64,
         binding: &[usize],
-        hessian: &DMatrix<f64>,
-        correction: &[(usize, f64)],
+        SecondOrder {
+            hessian,
+            correction,
+        }: SecondOrder<'_>,
     ) -> Option<ExchangeStep> {
         let n = point.z.len();
         let data = self.step_data(&state.sweep_problem, &point.z, &state.constraints, radius);
@@ -465,16 +496,19 @@ impl Sqp {
             .into_iter()
             .map(|j| {
                 let row = state.scaled_errors.row(j);
-                let linear: f64 = point.sweep.samples[j].error_deg
-                    + (0..n).map(|i| row[i] * u[i]).sum::<f64>();
+                let linear: f64 =
+                    point.sweep.samples[j].error_deg + (0..n).map(|i| row[i] * u[i]).sum::<f64>();
                 (j, trial.sweep.samples[j].error_deg - linear)
             })
             .collect();
         if !correction.iter().all(|(_, r)| r.is_finite()) {
             return None;
         }
-        let step =
-            self.exchange_step(problem, point, state, radius, &[], hessian, &correction)?;
+        let second = SecondOrder {
+            hessian,
+            correction: &correction,
+        };
+        let step = self.exchange_step(problem, point, state, radius, &[], second)?;
         let ranges = Self::ranges(problem);
         let z = trial_point(problem, &point.z, &step.u, &ranges);
         Some(Assessed::at(evaluator, z, false))
@@ -487,8 +521,18 @@ impl Sqp {
         let problem = evaluator.problem();
         let state = self.minimax_state(evaluator, point);
         let flat = DMatrix::zeros(point.z.len(), point.z.len());
-        self.exchange_step(problem, point, &state, self.settings.initial_radius, &[], &flat, &[])
-            .map_or(f64::NAN, |step| point.criterion() - step.model_max)
+        self.exchange_step(
+            problem,
+            point,
+            &state,
+            self.settings.initial_radius,
+            &[],
+            SecondOrder {
+                hessian: &flat,
+                correction: &[],
+            },
+        )
+        .map_or(f64::NAN, |step| point.criterion() - step.model_max)
     }
 
     /// One exchange run from `start`; returns the best feasible point it met (if any) and where
@@ -524,7 +568,17 @@ impl Sqp {
                     model_merit,
                     binding: bound,
                     weights,
-                }) = self.exchange_step(problem, &point, &state, radius, &binding, &hessian, &[])
+                }) = self.exchange_step(
+                    problem,
+                    &point,
+                    &state,
+                    radius,
+                    &binding,
+                    SecondOrder {
+                        hessian: &hessian,
+                        correction: &[],
+                    },
+                )
                 else {
                     radius *= settings.shrink;
                     if radius < settings.min_radius {
@@ -697,5 +751,65 @@ fn prefer(evaluator: &mut Evaluator<'_>, best: &mut Option<Assessed>, point: Ass
         evaluator.prefer(point.value, &point.z);
         evaluator.certify(point.certificate());
         *best = Some(point);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A step `s` from the origin with one error row per variable, row `j` carrying the
+    /// Lagrangian gradient's `j`-th component `before[j]` on column `j`, each weighted 1.
+    fn moved(step: &[f64], before: &[f64]) -> Moved {
+        let weights: Vec<(usize, f64)> = (0..step.len()).map(|j| (j, 1.0)).collect();
+        Moved::new(
+            &vec![0.0; step.len()],
+            step,
+            &vec![1.0; step.len()],
+            weights,
+            &DMatrix::from_diagonal(&DVector::from_column_slice(before)),
+        )
+    }
+
+    /// The update satisfies the secant equation `B s = y` when the curvature condition holds
+    /// (`s'y >= 0.2 s'Bs`, no damping), on a quadratic `1/2 z'Az` with a hand-made `A`, whose
+    /// gradient difference is exactly `A s`; `B` stays symmetric positive definite.
+    #[test]
+    fn undamped_updates_meet_the_secant_equation_of_a_quadratic() {
+        let a = DMatrix::from_row_slice(2, 2, &[4.0, 1.0, 1.0, 3.0]);
+        let mut hessian = DMatrix::zeros(2, 2);
+        let mut z = DVector::from_vec(vec![0.3, -0.2]);
+        for step in [[0.1, 0.0], [0.0, 0.1], [0.05, 0.05], [0.1, -0.02]] {
+            let s = DVector::from_column_slice(&step);
+            let g = &a * &z;
+            let after = &a * (&z + &s);
+            // Row j of the error matrix carries the gradient's j-th component on column j.
+            let m = moved(&step, g.as_slice());
+            m.update(&mut hessian, &DMatrix::from_diagonal(&after));
+            let bs = &hessian * &s;
+            let y = &a * &s;
+            assert!((bs - y).norm() <= 1e-12, "B s = y after step {step:?}");
+            z += s;
+        }
+        assert!((hessian[(0, 1)] - hessian[(1, 0)]).abs() <= 1e-12);
+        assert!(hessian.clone().cholesky().is_some());
+    }
+
+    /// Where the curvature condition fails (a concave direction, `s'y < 0`), Powell's damping
+    /// keeps `B` positive definite and meets the secant equation for the damped `r = theta y +
+    /// (1 - theta) B s` with `theta = 0.8 s'Bs / (s'Bs - s'y)`, so `s'r = 0.2 s'Bs`.
+    #[test]
+    fn damped_updates_keep_the_hessian_positive_definite() {
+        let mut hessian = DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 1.0]);
+        let s = [0.1, 0.1];
+        let before = [0.0, 0.0];
+        // y = (-0.3, 0.05): s'y = -0.025 < 0.
+        let after = DMatrix::from_diagonal(&DVector::from_vec(vec![-0.3, 0.05]));
+        let sbs = 0.1 * 0.1 * 2.0 + 0.1 * 0.1;
+        moved(&s, &before).update(&mut hessian, &after);
+        let sv = DVector::from_column_slice(&s);
+        let bs = &hessian * &sv;
+        assert!((sv.dot(&bs) - 0.2 * sbs).abs() <= 1e-15, "s'Bs = 0.2 s'B0s");
+        assert!(hessian.clone().cholesky().is_some(), "{hessian}");
     }
 }
