@@ -175,9 +175,11 @@ fn preamble(summary: &Summary) -> Vec<String> {
             "Marked [minimax]: {} minimize the dense-sweep max structural error among designs that \
              meet every constraint on the sweep (objective_kind = minimax, docs/objective.md#minimax-over-the-dense-sweep), not F; their F \
              is reported but is not what they optimize. \"k uncertified\" beside an error counts the \
-             ok runs whose minimax stage stopped on its budget before its certificate gap \
-             (minimax_gap_deg) fell to 1e-4°: their design is not yet a local minimax optimum \
-             (docs/solvers.md#sqp).",
+             ok runs whose certificate gap (minimax_gap_deg) is more than 1e-4° from zero: \
+             positive where the minimax stage stopped on its budget while its linearized problem \
+             still promised progress, negative where its linearized constraints still pushed the \
+             design off at a cost in error; either way the design is not shown to be a local \
+             minimax optimum (docs/solvers.md#sqp).",
         ),
         (
             &summary.robust_solvers,

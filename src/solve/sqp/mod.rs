@@ -122,6 +122,7 @@
 //! loop; `least_squares.rs` and `minimax.rs` are the two objectives' steps and runs (the exchange
 //! keeps its own loop: it accepts on the dense sweep and rebuilds its active set there).
 
+mod lagrangian;
 mod least_squares;
 mod minimax;
 mod qp;
