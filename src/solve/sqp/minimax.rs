@@ -213,12 +213,18 @@ struct ExchangeStep {
 }
 
 /// The second-order terms of one exchange QP: the Lagrangian's Hessian model `B` (scaled
-/// variables; zero for the linear exchange) and the second-order correction `r_j` of active
-/// errors (empty for a first trial), both from the module docs.
+/// variables; zero for the linear exchange) and the second-order correction `r_j` of the active
+/// errors, in the order of [`active_set`] (empty for a first trial), both from the module docs.
 #[derive(Clone, Copy)]
 struct SecondOrder<'a> {
     hessian: &'a DMatrix<f64>,
-    correction: &'a [(usize, f64)],
+    correction: &'a [f64],
+}
+
+/// The linear model `eps_j + E_j S u` of sample `j`'s error after the scaled step `u`.
+fn linear_error(point: &Assessed, state: &State, j: usize, u: &[f64]) -> f64 {
+    let row = state.scaled_errors.row(j);
+    point.sweep.samples[j].error_deg + (0..u.len()).map(|i| row[i] * u[i]).sum::<f64>()
 }
 
 /// The linearization state of a point: the sweep's error rows in the scaled step and its
@@ -296,10 +302,8 @@ impl Sqp {
         let auxiliary = state.robust.as_ref().map_or(0, |r| r.auxiliary(&active));
         let nv = n + 2 + auxiliary;
         let mut p = DMatrix::zeros(nv, nv);
+        p.view_mut((0, 0), (n, n)).copy_from(hessian);
         for i in 0..n {
-            for k in 0..n {
-                p[(i, k)] = hessian[(i, k)];
-            }
             p[(i, i)] += self.settings.regularization;
         }
         let mut q = vec![0.0; nv];
@@ -309,13 +313,10 @@ impl Sqp {
             Some(rows) => rows.epigraph(&active, n, nv),
             None => {
                 let mut extra = Vec::with_capacity(2 * active.len());
-                for &j in &active {
+                for (k, &j) in active.iter().enumerate() {
                     // eps_j + E_j S u <= t and -(eps_j + E_j S u) <= t (eps_j moved by the
                     // second-order correction r_j, when one is given).
-                    let r = correction
-                        .iter()
-                        .find(|(k, _)| *k == j)
-                        .map_or(0.0, |(_, r)| *r);
+                    let r = correction.get(k).copied().unwrap_or(0.0);
                     let eps = point.sweep.samples[j].error_deg + r;
                     let mut plus = vec![0.0; nv];
                     let mut minus = vec![0.0; nv];
@@ -338,11 +339,7 @@ impl Sqp {
             Some(rows) => rows.model_max(&active, &u),
             None => active
                 .iter()
-                .map(|&j| {
-                    let row = state.scaled_errors.row(j);
-                    let slope: f64 = (0..n).map(|i| row[i] * u[i]).sum();
-                    (point.sweep.samples[j].error_deg + slope).abs()
-                })
+                .map(|&j| linear_error(point, state, j, &u).abs())
                 .fold(0.0_f64, f64::max),
         };
         // The constraints' model violation in the units of P (unnormalized), over every row.
@@ -401,17 +398,11 @@ impl Sqp {
         u: &[f64],
         trial: &Assessed,
     ) -> Option<Assessed> {
-        let n = u.len();
-        let correction: Vec<(usize, f64)> = active_set(point, self.settings.exchange_band)
+        let correction: Vec<f64> = active_set(point, self.settings.exchange_band)
             .into_iter()
-            .map(|j| {
-                let row = state.scaled_errors.row(j);
-                let linear: f64 =
-                    point.sweep.samples[j].error_deg + (0..n).map(|i| row[i] * u[i]).sum::<f64>();
-                (j, trial.sweep.samples[j].error_deg - linear)
-            })
+            .map(|j| trial.sweep.samples[j].error_deg - linear_error(point, state, j, u))
             .collect();
-        if !correction.iter().all(|(_, r)| r.is_finite()) {
+        if !correction.iter().all(|r| r.is_finite()) {
             return None;
         }
         let second = SecondOrder {
