@@ -297,3 +297,45 @@ fn the_exchange_reaches_a_stationary_point_along_a_valley_of_the_maximum() {
     assert!(certificate.gap_deg.abs() <= 1e-6, "{certificate:?}");
     assert!(error <= 0.4403401, "{error} from {start_error}");
 }
+
+/// The aligned four-bar (-1) under the 35 deg floor, both turns (`results/mechanisms-aligned`,
+/// `de+sqp+minimax` replicate 0 at 6977908: 3.1202558 deg, gap -1.63e-4 deg, like 21 other runs
+/// there). The QP divided its rows by the six-bar's `b^2, d^2, b^2` in turn, three rows per pose:
+/// the four-bar has one, so a third of its assembly rows and of its floor rows were divided by
+/// `d^2 = 0` (clamped to 1e-12) and clarabel's solution stood off `u = 0` at a feasible point. With
+/// each mechanism's own row scales ([`MechanismSpec::row_scales`]) the exchange certifies from
+/// there within a few thousand evaluations (it did not: -1.64e-4 deg).
+#[test]
+fn the_aligned_four_bar_under_the_floor_certifies_from_a_committed_result() {
+    use steerbench::model::{Alignment, Mechanism, Objective, ObjectiveSettings, Turns, Vehicle};
+    let mechanism = Mechanism::named("four_bar");
+    let objective = Objective::new(
+        Vehicle::default(),
+        &ObjectiveSettings {
+            turns: Turns::Both,
+            min_transmission_deg: Some(35.0),
+            alignment: Alignment::Toe,
+            ..ObjectiveSettings::default()
+        },
+        Configuration::of(mechanism, &[-1]).unwrap(),
+    );
+    let (lower, upper) = mechanism.default_bounds();
+    // The runner's problem: `b` solved by alignment, held at the middle of its bounds.
+    let fixed = BTreeMap::from([(1, 0.5 * (lower[1] + upper[1]))]);
+    let problem = Problem::new(objective, &lower, &upper, &fixed);
+    let start = mechanism.design_of(&[8.00078226459013, 72.43321842587406, 257.12045810273895]);
+    let start_error = dense_sweep(problem.objective(), &start).max_abs_deg;
+    assert!(
+        (start_error - 3.120255838427198).abs() <= 1e-9,
+        "{start_error}"
+    );
+    let mut evaluator = Evaluator::new(&problem, 3_000);
+    sqp(SqpObjective::Minimax).solve(&mut evaluator, &mut rng(1), &[problem.free_part(&start)]);
+    let (_, z) = evaluator.result().expect("evaluated");
+    let x = problem.design(z);
+    let error = minimax_objective(&problem, &x).expect("feasible");
+    let certificate = evaluator.certificate().expect("a minimax run certifies");
+    println!("start {start_error}, exchange {error}, {certificate:?}");
+    assert!(certificate.gap_deg.abs() <= 1e-6, "{certificate:?}");
+    assert!(error <= start_error, "{error} from {start_error}");
+}

@@ -13,8 +13,12 @@ use std::sync::Once;
 
 use common::*;
 use nalgebra::Vector2;
+use steerbench::model::design::{Design, MAX_SIGNS};
 use steerbench::model::kinematics::wrap_deg;
+use steerbench::model::kinematics::{LANES, MAX_ROWS, Poses};
+use steerbench::model::mechanism::{MechanismModel, MechanismSpec};
 use steerbench::model::mechanisms::register;
+use steerbench::model::tangent::{PARAMS, Seeds, TangentPoint, TangentPose};
 use steerbench::model::tolerance::{self, Adjust};
 use steerbench::model::{
     Configuration, Linkage, Mechanism, Objective, ObjectiveSettings, Turns, Vehicle, reference,
@@ -51,6 +55,69 @@ fn the_registry_knows_the_outside_mechanism_and_refuses_bad_declarations() {
         unknown.to_string().contains("centre_lever, four_bar"),
         "{unknown}"
     );
+}
+
+/// The centre lever declared with a row scale that is not one of its variables (`d`, index 3,
+/// which it does not have: its square would be 0 and the QP's rows 1e12 times too large).
+struct UnscaledLever;
+
+impl MechanismModel for UnscaledLever {
+    fn spec(&self) -> &'static MechanismSpec {
+        static SPEC: std::sync::OnceLock<MechanismSpec> = std::sync::OnceLock::new();
+        SPEC.get_or_init(|| MechanismSpec {
+            name: "unscaled_lever",
+            row_scales: &[1, 3],
+            ..*centre_lever::CentreLever.spec()
+        })
+    }
+    fn built_values(&self, linkage: &Linkage) -> Vec<f64> {
+        centre_lever::CentreLever.built_values(linkage)
+    }
+    fn build(&self, linkage: &mut Linkage, values: &[f64]) {
+        centre_lever::CentreLever.build(linkage, values)
+    }
+    fn chain_lanes(&self, linkage: &Linkage, c1x: [f64; LANES], c1y: [f64; LANES]) -> Poses<LANES> {
+        centre_lever::CentreLever.chain_lanes(linkage, c1x, c1y)
+    }
+    fn chain_one(&self, linkage: &Linkage, c1x: [f64; 1], c1y: [f64; 1]) -> Poses<1> {
+        centre_lever::CentreLever.chain_one(linkage, c1x, c1y)
+    }
+    fn chain_tangent(
+        &self,
+        linkage: &Linkage,
+        seeds: &Seeds<PARAMS>,
+        c1: TangentPoint<PARAMS>,
+    ) -> TangentPose<PARAMS> {
+        centre_lever::CentreLever.chain_tangent(linkage, seeds, c1)
+    }
+    fn reference_chain(
+        &self,
+        vehicle: &Vehicle,
+        x: &Design,
+        t: [f64; MAX_SIGNS],
+        c1: Vector2<f64>,
+    ) -> (Vector2<f64>, [f64; MAX_ROWS]) {
+        centre_lever::CentreLever.reference_chain(vehicle, x, t, c1)
+    }
+}
+
+#[test]
+fn a_row_scale_must_be_one_of_the_mechanisms_variables() {
+    let refused = register(UnscaledLever).unwrap_err();
+    assert!(
+        refused.contains("\"unscaled_lever\": assembly row scale 3 is not one of its variables"),
+        "{refused}"
+    );
+    assert!(
+        !Mechanism::all()
+            .iter()
+            .any(|m| m.name() == "unscaled_lever")
+    );
+    // Each built-in mechanism scales its rows by its tie rods (and the six-bar's middle row by
+    // its centre link `d`, eq. 15).
+    assert_eq!(Mechanism::named("six_bar").row_scales(), [1, 3, 1]);
+    assert_eq!(Mechanism::named("four_bar").row_scales(), [1]);
+    assert_eq!(Mechanism::named("rack_pinion").row_scales(), [1, 1]);
 }
 
 #[test]

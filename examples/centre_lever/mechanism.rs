@@ -140,7 +140,8 @@ const SPEC: MechanismSpec = MechanismSpec {
     lower: &LOWER,
     upper: &UPPER,
     signs: 2,
-    rows: 2,
+    // l1^2 - b_L^2 and l2^2 - b_R^2: both tie rods.
+    row_scales: &[1, 1],
     joints: &JOINTS,
     drawing: DRAWING,
     uses_pivot: true,

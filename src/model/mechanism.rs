@@ -57,8 +57,12 @@ pub struct MechanismSpec {
     pub upper: &'static [f64],
     /// Number of branch signs (eq. 11): `2^k` configurations; at most [`MAX_SIGNS`].
     pub signs: usize,
-    /// Assembly rows per pose (each `<= 0` where its part closes); at most [`MAX_ROWS`].
-    pub rows: usize,
+    /// The assembly rows of a pose (each `<= 0` where its part closes; at most [`MAX_ROWS`]), one
+    /// entry per row: the design variable (an index into the union vector) whose square scales
+    /// it. A row is a squared distance less a squared link length (eq. 15, `l^2 - b^2`), so the
+    /// step's QP divides it by that link's square and every mechanism's rows are relative
+    /// (`qp.rs`): the six-bar's `[b, d, b]`.
+    pub row_scales: &'static [usize],
     /// The transmission joints (docs/model.md#transmission-joints), in the order of every array
     /// of transmission angles; at most [`super::kinematics::MAX_JOINTS`].
     pub joints: &'static [TransmissionJoint],
@@ -364,7 +368,12 @@ impl Mechanism {
 
     /// Assembly rows per pose.
     pub fn constraint_rows(self) -> usize {
-        self.spec().rows
+        self.spec().row_scales.len()
+    }
+
+    /// Each assembly row's scale variable ([`MechanismSpec::row_scales`]).
+    pub fn row_scales(self) -> &'static [usize] {
+        self.spec().row_scales
     }
 
     /// The transmission joints, in the order of every array of transmission angles.

@@ -37,7 +37,8 @@ const SPEC: MechanismSpec = MechanismSpec {
     lower: &LOWER,
     upper: &UPPER,
     signs: 1,
-    rows: 1,
+    // l^2 - b^2 of the tie rod's triangle.
+    row_scales: &[1],
     joints: &JOINTS,
     drawing: DRAWING,
     uses_pivot: false,

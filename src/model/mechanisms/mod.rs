@@ -60,8 +60,11 @@ fn check(model: &dyn MechanismModel) -> Result<(), String> {
     if spec.signs > MAX_SIGNS {
         return fail(format!("{} signs, at most {MAX_SIGNS}", spec.signs));
     }
-    if spec.rows > MAX_ROWS {
-        return fail(format!("{} assembly rows, at most {MAX_ROWS}", spec.rows));
+    if spec.row_scales.len() > MAX_ROWS {
+        return fail(format!(
+            "{} assembly rows, at most {MAX_ROWS}",
+            spec.row_scales.len()
+        ));
     }
     if spec.joints.len() > MAX_JOINTS {
         return fail(format!(
@@ -77,6 +80,11 @@ fn check(model: &dyn MechanismModel) -> Result<(), String> {
                 "variable index {i} is not a distinct index below {N_VARS}"
             ));
         }
+    }
+    if let Some(i) = spec.row_scales.iter().find(|i| !variables.contains(i)) {
+        return fail(format!(
+            "assembly row scale {i} is not one of its variables (a link whose square scales the row)"
+        ));
     }
     let (lower, upper) = (spec.lower, spec.upper);
     if lower.len() != variables.len() || upper.len() != variables.len() {

@@ -46,7 +46,8 @@ const SPEC: MechanismSpec = MechanismSpec {
     lower: &LOWER,
     upper: &UPPER,
     signs: 2,
-    rows: 2,
+    // (h - C1y)^2 - b_L^2 and l^2 - b_R^2: both tie rods.
+    row_scales: &[1, 1],
     joints: &JOINTS,
     drawing: DRAWING,
     uses_pivot: false,

@@ -38,7 +38,8 @@ const SPEC: MechanismSpec = MechanismSpec {
     lower: &LOWER,
     upper: &UPPER,
     signs: 3,
-    rows: 3,
+    // l1^2 - b_L^2, l2^2 - d^2, l3^2 - b_R^2 (eq. 15).
+    row_scales: &[1, 3, 1],
     joints: &JOINTS,
     drawing: DRAWING,
     uses_pivot: true,

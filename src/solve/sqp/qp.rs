@@ -87,15 +87,19 @@ impl Sqp {
         let constraints = &lin.linearization.constraints;
         let jac = &lin.linearization.constraint_jacobian;
         let x = problem.design(z);
-        let assembly = 3 * problem.objective().precision_deg().len();
+        // The assembly rows come first, point-major (objective.rs), each a squared length less
+        // the square of its mechanism's scale link (eq. 15; the six-bar's l1^2 - b^2,
+        // l2^2 - d^2, l3^2 - b^2): divided by that square they are relative. The transmission
+        // terms after them are dimensionless already.
+        let scales = problem.objective().mechanism().row_scales();
+        let assembly = scales.len() * problem.objective().precision_deg().len();
         let m = constraints.len();
         let mut rows = DMatrix::zeros(m, n);
         let mut rhs = vec![0.0; m];
         for i in 0..m {
-            // eq. 15: g_1 = l1^2 - b^2, g_2 = l2^2 - d^2, g_3 = l3^2 - b^2.
             let norm = if i < assembly {
-                let radius = if i % 3 == 1 { x[3] } else { x[1] };
-                (radius * radius).max(1e-12)
+                let length = x[scales[i % scales.len()]];
+                (length * length).max(1e-12)
             } else {
                 1.0
             };
