@@ -58,6 +58,7 @@ import mechanism_reference as mr  # noqa: E402
 VEHICLE = mr.Vehicle()
 ALIGNED_DEG = 1e-9  # |straight-ahead delta_o| of a verified root (degrees)
 REACH = 0.5         # the six-bar's and the rack's rod within +-50 % of b
+F_TOL = 1e-8        # relative difference of F allowed (rounding, and the rod's root to 1e-15)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -182,6 +183,13 @@ def aligned_metrics(name, x, t, settings, last_target="exact"):
     if how == "none":
         return None, rod, how
     m = mr.Model(ALIGNED[name], with_rod(name, x, rod), t, VEHICLE, settings).metrics(last_target)
+    if name != "four_bar":
+        # The reach row g_L = ((L - b) / b)^2 - REACH^2 joins the penalty (docs/model.md#alignment).
+        b = design_rod(name, x)
+        g = ((rod - b) / b) ** 2 - REACH ** 2
+        if g > 0:
+            m["penalty"] += g * g
+            m["objective"] += settings.penalty * g * g
     if m["status"] != "unassembled" and not aligned:
         m["status"] = "unaligned"
     m["aligned_tie_rod"] = rod
@@ -254,7 +262,9 @@ def compare_row(ref, got, angle_tol, lock_tol, len_tol):
     at_lock = ref["_right"]["march_ends_at_lock"]
     for col in ("max_err_deg", "max_err_right_deg", "straight_outer_deg", "min_transmission_deg"):
         d = abs(float(got[col]) - ref[col])
-        key = col + ("@lock" if (at_lock and "right" in col) else "")
+        # max_err_deg is the right turn's under turns = "both" when that is the worse.
+        from_right = "right" in col or (col == "max_err_deg" and ref[col] != ref.get("max_err_left_deg", ref[col]))
+        key = col + ("@lock" if (at_lock and from_right) else "")
         dev[key] = d
         tol = lock_tol if key.endswith("@lock") else angle_tol
         if col == "min_transmission_deg":
@@ -266,6 +276,8 @@ def compare_row(ref, got, angle_tol, lock_tol, len_tol):
     if dev["rod"] > len_tol:
         problems.append(f"aligned_tie_rod {rod!r} vs {ref['aligned_tie_rod']!r} (rel {dev['rod']:.2e})")
     dev["F"] = abs(float(got["objective"]) - ref["objective"]) / max(abs(ref["objective"]), 1e-300)
+    if dev["F"] > F_TOL:
+        problems.append(f"objective {got['objective']} vs {ref['objective']!r} (rel {dev['F']:.2e})")
     return problems, dev
 
 
@@ -311,7 +323,7 @@ def run_check(args) -> int:
                                         problems, d = p2, d2
                                         break
                             for k, v in d.items():
-                                dev[k] = max(dev[k], v)
+                                dev[k] = max(dev.get(k, 0.0), v)
                             statuses[ref["status"]] = statuses.get(ref["status"], 0) + 1
                             ru, bu = ref["status"] == "unaligned", got.get("status") == "unaligned"
                             un_ref, un_bin, un_agree = un_ref + ru, un_bin + bu, un_agree + (ru and bu)

@@ -498,6 +498,11 @@ class Model:
             out[f"max_err{side}_deg"] = float(mag.max())
             out[f"rms_err{side}_deg"] = float(np.sqrt(np.mean(pts["err"] ** 2)))
             out[f"worst{side}_inner_deg"] = float(pts["inner"][worst])
+        # max_err_deg is over the turns the objective includes (docs/metrics.md): the worse of
+        # both under turns = "both"; max_err_left_deg is the left turn's.
+        out["max_err_left_deg"] = out["max_err_deg"]
+        if self.settings.turns == "both":
+            out["max_err_deg"] = max(out["max_err_deg"], out["max_err_right_deg"])
         out["min_transmission_deg"] = float(min(90.0, left["trans"].min()))
         reachable = right["trans"][:-1] if right["ends_at_lock"] and len(right["trans"]) > 1 else right["trans"]
         out["min_transmission_right_deg"] = float(min(90.0, reachable.min()))
@@ -538,7 +543,8 @@ def transmission_deg(u, v):
 COLUMNS_ANGLE = ("max_err_deg", "rms_err_deg", "min_transmission_deg", "max_err_right_deg",
                  "rms_err_right_deg", "min_transmission_right_deg", "right_reach_deg")
 # The header of `steerbench evaluate` (docs/results-folder.md and the binary's extra columns).
-COLUMNS = ("objective", "penalty", "max_err_deg", "rms_err_deg", "worst_inner_deg", "max_err_right_deg",
+COLUMNS = ("objective", "penalty", "max_err_deg", "max_err_left_deg", "rms_err_deg", "worst_inner_deg",
+           "max_err_right_deg",
            "min_transmission_deg", "assembles", "status", "ackermann", "rms_err_right_deg",
            "worst_right_inner_deg", "right_reach_deg", "right_locks", "min_transmission_right_deg",
            "straight_outer_deg")
@@ -622,7 +628,7 @@ def compare(ref: dict, got: dict, angle_tol: float, lock_tol: float) -> str | No
         # a tie between sweep points: fine if my error at the binary's point is my maximum too
         left = ref["_left"]
         j = int(np.argmin(np.abs(left["inner"] - w)))
-        if abs(abs(left["err"][j]) - ref["max_err_deg"]) > angle_tol:
+        if abs(abs(left["err"][j]) - ref["max_err_left_deg"]) > angle_tol:
             problems.append(f"worst_inner_deg {w} vs {ref['worst_inner_deg']!r}")
     if "right_locks" in got and got["right_locks"] != str(ref["right_locks"]).lower():
         problems.append(f"right_locks {got['right_locks']} vs {str(ref['right_locks']).lower()}")

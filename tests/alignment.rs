@@ -291,3 +291,72 @@ fn bad_alignments_are_refused_with_the_field_named() {
     );
     assert!((value("aligned_tie_rod") - 70.6309).abs() < 5e-4);
 }
+
+/// The reach row (docs/model.md#alignment): the rack and pinion (-1, -1) under the floor, where
+/// every committed aligned run ended `unaligned` (the right tie rod solved to 111.9 cm for a
+/// design length of 50). Its row is `((L - b) / b)^2 - 1/4`, computed here from the solved length
+/// by hand; it is the last constraint row, it joins the penalty (so `F >= kappa g^2`), and the
+/// status reads the same rule. Over random designs of the mechanisms whose rod keeps a design
+/// length (the six-bar and the rack), `aligns` is false wherever the row is positive; the
+/// four-bar's rod is its `b`, so it has none.
+#[test]
+fn the_alignment_reach_is_a_constraint_of_the_objective_and_the_rule_of_the_status() {
+    let rack = Mechanism::named("rack_pinion");
+    let settings = aligned(Turns::Both, Some(35.0));
+    let objective = Objective::new(
+        Vehicle::default(),
+        &settings,
+        Configuration::of(rack, &[-1, -1]).unwrap(),
+    );
+    let x = rack.design_of(&[
+        8.000000000543936,
+        49.99999999707733,
+        10.000000040566476,
+        -5.048937128197612,
+        255.22281042532182,
+    ]);
+    let (solved, designed) = (objective.aligned_rod_length(&x), x[1]);
+    assert!((solved - 111.87906230).abs() < 1e-6, "{solved}");
+    let by_hand = ((solved - designed) / designed).powi(2) - 0.25;
+    let lin = objective.linearize(&x);
+    let row = lin.constraints[lin.constraints.len() - 1];
+    assert!((row - by_hand).abs() <= 1e-14, "{row} {by_hand}");
+    assert_eq!(lin.constraints.len(), objective.constraint_count());
+    let parts = objective.breakdown(&x);
+    assert!(parts.penalty >= by_hand * by_hand, "{parts:?}");
+    assert!(!objective.aligns(&x));
+    assert_eq!(
+        metrics::evaluate(&objective, &x, 401).status,
+        Status::Unaligned
+    );
+
+    let four_bar = Objective::new(
+        Vehicle::default(),
+        &settings,
+        Configuration::of(Mechanism::named("four_bar"), &[-1]).unwrap(),
+    );
+    assert_eq!(four_bar.reach_variable(), None);
+
+    let mut rng = rng(27);
+    let mut beyond = 0;
+    for name in ["six_bar", "rack_pinion"] {
+        let mechanism = Mechanism::named(name);
+        for configuration in Configuration::all_of(mechanism) {
+            let objective = Objective::new(Vehicle::default(), &settings, configuration);
+            assert_eq!(objective.reach_variable(), Some(1));
+            for _ in 0..200 {
+                let x = random_mechanism_design(&mut rng, mechanism, 0.0);
+                let l = objective.aligned_rod_length(&x);
+                let g = objective.linearize(&x).constraints[objective.constraint_count() - 1];
+                let within = (l - x[1]).abs() <= ALIGNMENT_REACH * x[1];
+                assert_eq!(g <= 0.0, within, "{name} {x:?}: L {l}, g {g}");
+                if !within {
+                    beyond += 1;
+                    assert!(!objective.aligns(&x), "{name} {x:?}");
+                    assert!(objective.breakdown(&x).penalty >= g * g, "{name} {x:?}");
+                }
+            }
+        }
+    }
+    assert!(beyond > 100, "only {beyond} designs beyond the reach");
+}

@@ -61,6 +61,24 @@ impl Alignment {
 /// align: a tie rod's adjuster takes up a few centimetres, not half its length.
 pub const ALIGNMENT_REACH: f64 = 0.5;
 
+/// The reach row `g_L = ((L - b) / b)^2 - ALIGNMENT_REACH^2` of a rod solved to `L` whose design
+/// length is `b` (docs/model.md#alignment): `<= 0` where the re-set stays within the reach. It is
+/// the rule of the status and a constraint of the objective (its penalty and the QP's rows), so
+/// the solvers are told what the status judges; dimensionless, as the transmission terms.
+#[inline]
+pub fn reach_row(solved: f64, designed: f64) -> f64 {
+    let relative = (solved - designed) / designed;
+    relative * relative - ALIGNMENT_REACH * ALIGNMENT_REACH
+}
+
+/// `(g_L, dg_L / dL, dg_L / db)` of [`reach_row`].
+#[inline]
+pub fn reach_row_gradient(solved: f64, designed: f64) -> (f64, f64, f64) {
+    let relative = (solved - designed) / designed;
+    let dl = 2.0 * relative / designed;
+    (reach_row(solved, designed), dl, -dl * solved / designed)
+}
+
 /// Straight-ahead `|delta_o|` (degrees) above which a re-set linkage counts as on the mirror
 /// branch (the closed form leaves some 1e-13 degrees where it aligns).
 pub const ALIGNED_DEG: f64 = 1e-9;

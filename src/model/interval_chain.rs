@@ -19,8 +19,9 @@
 //! six_bar:     D1 = tri(C1, B, b, c, t1),  D2 = tri(D1, B, d, c, t2),  C2 = tri(D2, A2, b, a, t3)
 //! (sin d_o, cos d_o) from u = (C2 - A2) / |C2 - A2| rotated by -beta_R                (eq. 10)
 //! f = sin d_i cos d_o - cos d_i sin d_o - (w/l) sin d_i sin d_o                        (eq. 2)
-//! F = sum_k f_k^2 + kappa (sum_k sum_j max(g_jk, 0)^2 + sum_k sum_j max(|cos mu_jk| - cos mu_min, 0)^2)
-//!                                                                                  (eqs. 12–15)
+//! F = sum_k f_k^2 + kappa (sum_k sum_j max(g_jk, 0)^2 + sum_k sum_j max(|cos mu_jk| - cos mu_min, 0)^2
+//!                           + max(g_L, 0)^2)                                       (eqs. 12–15)
+//! g_L = ((L - b) / b)^2 - 0.5^2   (under alignment, a rod with a design length b: its reach)
 //! eps = delta_oA(d_i) - d_o,  delta_oA = atan2(sin d_i, (w/l) sin d_i + cos d_i)   (eqs. 30–31)
 //! ```
 //!
@@ -37,7 +38,7 @@
 //! mechanism without one (the default) cannot be certified, and [`IntervalModel::new`] says so.
 //! Both pivot readings, both turns, the floor and alignment are supported.
 
-use super::alignment::Alignment;
+use super::alignment::{ALIGNMENT_REACH, Alignment};
 use super::design::{BETA, Design, N_VARS};
 use super::interval::Interval;
 use super::interval_dual::{Dual, Scalar, mean_value};
@@ -85,6 +86,9 @@ pub struct IntervalModel {
     track_ratio: f64,
     kappa: f64,
     cos_limit: Option<f64>,
+    /// The variable of the rod's design length where the alignment's reach row applies
+    /// ([`Objective::reach_variable`]).
+    reach_variable: Option<usize>,
 }
 
 impl IntervalModel {
@@ -114,6 +118,7 @@ impl IntervalModel {
             cos_limit: settings
                 .min_transmission_deg
                 .map(|deg| deg.to_radians().cos()),
+            reach_variable: objective.reach_variable(),
         })
     }
 
@@ -291,11 +296,24 @@ impl IntervalModel {
                 }
             }
         }
+        if let Some(g) = self.reach_row(&l, x) {
+            penalty = penalty + g.pos_sq();
+        }
         Parts {
             objective: ackermann + penalty.scale(self.kappa),
             ackermann,
             penalty,
         }
+    }
+
+    /// The alignment's reach row `g_L = ((L - b) / b)^2 - R^2` of the linkage of `x`
+    /// ([`crate::model::alignment::reach_row`]), where the objective has one.
+    fn reach_row<T: ChainScalar>(&self, l: &IntervalLinkage<T>, x: &[T; N_VARS]) -> Option<T> {
+        self.reach_variable.map(|i| {
+            let rod = self.mechanism.adjustable_tie_rod();
+            let relative = (l.length(rod.length) - x[i]) / x[i];
+            relative.sqr() - T::point(ALIGNMENT_REACH * ALIGNMENT_REACH)
+        })
     }
 
     /// The residuals `f_k` of eq. 2 at the precision points over the box.
@@ -353,6 +371,11 @@ impl IntervalModel {
                     pen_m = pen_m + m.floor_sq(limit);
                 }
             }
+        }
+        if let (Some(d), Some(m)) = (self.reach_row(&ld, &duals), self.reach_row(&lm, &points)) {
+            pen = pen + centred(d, m).pos_sq();
+            pen_d = pen_d + d.pos_sq();
+            pen_m = pen_m + m.pos_sq();
         }
         let kappa = Interval::point(self.kappa);
         let natural = ack + kappa * pen;

@@ -3,7 +3,8 @@
 //! `F(x) = sum_k f_k^2 + kappa P(x)` with the Ackermann residual of eq. 2,
 //! `f_k = sin(delta_i,k - delta_o,k) - (w/l) sin(delta_i,k) sin(delta_o,k)`, and the penalty
 //! `P = sum_k sum_j max(0, g_j,k)^2` of eqs. 13–14 on the assembly constraints of eq. 15 (plus, when
-//! asked for, a transmission-angle floor at the mechanism's joints, docs/model.md#transmission-joints), written once for
+//! asked for, a transmission-angle floor at the mechanism's joints, docs/model.md#transmission-joints,
+//! and under alignment the rod's reach row `max(0, g_L)^2`, docs/model.md#alignment), written once for
 //! every mechanism over its [`Linkage`]: the chain between `C1` and `C2` is the mechanism's, the
 //! rest is here.
 //!
@@ -19,7 +20,7 @@
 use nalgebra::{DMatrix, DVector, SMatrix, Vector2};
 use serde::{Deserialize, Serialize};
 
-use super::alignment::{ALIGNED_DEG, ALIGNMENT_REACH, Alignment};
+use super::alignment::{ALIGNED_DEG, Alignment, reach_row, reach_row_gradient};
 use super::design::{BETA, Design, N_VARS};
 use super::kinematics::Poses;
 use super::mechanism::{Linkage, Mechanism, ObjectiveTerms, PrecisionLanes};
@@ -270,14 +271,31 @@ impl Objective {
 
     /// Length of the residual vector: one Ackermann residual and the mechanism's assembly terms
     /// per precision point (three for the six-bar), plus one transmission term per joint and point
-    /// when a floor is set.
+    /// when a floor is set, plus the alignment's reach row where it has one.
     pub fn residual_count(&self) -> usize {
         self.precision.len() * (1 + self.constraint_rows() + self.transmission_terms())
+            + self.reach_rows()
     }
 
     /// Length of the constraint vector of [`Linearization::constraints`].
     pub fn constraint_count(&self) -> usize {
         self.precision.len() * (self.constraint_rows() + self.transmission_terms())
+            + self.reach_rows()
+    }
+
+    /// The design variable holding the adjustable rod's design length `b` where the alignment's
+    /// reach bounds the solved rod (docs/model.md#alignment): under [`Alignment::Toe`], for a rod
+    /// that keeps a design variable of its own (not the four-bar's, whose `b` it replaces).
+    pub fn reach_variable(&self) -> Option<usize> {
+        let rod = self.mechanism().adjustable_tie_rod();
+        (self.settings.alignment == Alignment::Toe && rod.replaces.is_none())
+            .then(|| Seeds::design(&self.vehicle).length(rod.length))
+            .flatten()
+    }
+
+    /// The reach row's count: 1 where [`Objective::reach_variable`] is, else 0.
+    fn reach_rows(&self) -> usize {
+        usize::from(self.reach_variable().is_some())
     }
 
     /// The indices into [`Linearization::constraints`] of precision point `k`'s rows: its
@@ -342,13 +360,11 @@ impl Objective {
         if self.settings.alignment == Alignment::None {
             return true;
         }
-        let nominal = Linkage::new(&self.vehicle, x, self.configuration);
         let rod = self.mechanism().adjustable_tie_rod();
-        let designed = nominal.length(rod.length);
         let aligned = self.linkage(x);
-        let solved = aligned.length(rod.length);
-        let within =
-            rod.replaces.is_some() || (solved - designed).abs() <= ALIGNMENT_REACH * designed.abs();
+        let within = self
+            .reach_variable()
+            .is_none_or(|i| reach_row(aligned.length(rod.length), x[i]) <= 0.0);
         within && aligned.straight_outer_deg().abs() <= ALIGNED_DEG
     }
 
@@ -370,7 +386,11 @@ impl Objective {
             transmission_cos_limit: self.transmission_cos_limit,
         };
         // One dynamic call: the mechanism's own copy of the loop, its chain inlined.
-        let (ackermann, penalty) = self.mechanism().model().objective_sums(&linkage, &terms);
+        let (ackermann, mut penalty) = self.mechanism().model().objective_sums(&linkage, &terms);
+        if let Some(i) = self.reach_variable() {
+            let rod = self.mechanism().adjustable_tie_rod();
+            penalty += reach_row(linkage.length(rod.length), x[i]).max(0.0).powi(2);
+        }
         Breakdown {
             objective: finite_or_max(ackermann + self.kappa * penalty),
             ackermann: finite_or_max(ackermann),
@@ -528,7 +548,21 @@ impl Objective {
         self.mechanism()
             .model()
             .tangent_poses(&linkage, &seeds, &self.precision, visit);
-        debug_assert_eq!(residuals.len(), (1 + rows + terms) * n);
+        // The alignment's reach row g_L = ((L - b) / b)^2 - R^2 (docs/model.md#alignment), after
+        // every point's rows; it does not move with the input angle (its angle rate 0).
+        if let (Some(i), Some(d)) = (self.reach_variable(), &rod_gradient) {
+            let (g, dg_dl, dg_db) = reach_row_gradient(linkage.length(rod.length), x[i]);
+            let dg = RowGradient::from_fn(|_, j| dg_dl * d[j] + if j == i { dg_db } else { 0.0 });
+            let row = self.constraint_count() - 1;
+            constraints[row] = g;
+            constraint_jacobian.set_row(row, &dg);
+            if g > 0.0 {
+                let last = self.residual_count() - 1;
+                residuals[last] = self.sqrt_kappa * g;
+                jacobian.set_row(last, &(self.sqrt_kappa * dg));
+            }
+        }
+        debug_assert_eq!(residuals.len(), (1 + rows + terms) * n + self.reach_rows());
         Linearization {
             residuals,
             jacobian,
