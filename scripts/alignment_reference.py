@@ -561,7 +561,7 @@ def run_optimum(args) -> int:
             print(f"config {t[0]:+d} floor {fl}: grid {args.grid}x{args.grid}: {r['feasible']} feasible, best "
                   f"{r['grid_best']:.6f}; starts {', '.join(f'{g:.4f}@({a:.3f},{b:.3f})' for g, a, b in r['starts'])}; "
                   f"{r['how']}: {r['value']:.10f} (fast {r['fast']:.10f}) at a={r['a']!r} beta={r['beta']!r} "
-                  f"b={r['b']!r} (left {m['max_err_deg']:.10f}, right {m['max_err_right_deg']:.10f}, least "
+                  f"b={r['b']!r} (left {m['max_err_left_deg']:.10f}, right {m['max_err_right_deg']:.10f}, least "
                   f"transmission {min(m['min_transmission_deg'], m['min_transmission_right_deg']):.6f}, "
                   f"status {m['status']})", flush=True)
             results.append(r)

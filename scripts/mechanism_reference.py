@@ -617,7 +617,9 @@ def compare(ref: dict, got: dict, angle_tol: float, lock_tol: float) -> str | No
     for col in COLUMNS_ANGLE:
         if col not in got:
             continue
-        tol = lock_tol if ("right" in col and at_lock) else angle_tol
+        # max_err_deg is the right turn's under turns = "both" when that is the worse.
+        from_right = "right" in col or (col == "max_err_deg" and ref[col] != ref["max_err_left_deg"])
+        tol = lock_tol if (from_right and at_lock) else angle_tol
         g, r = float(got[col]), ref[col]
         if "transmission" in col and abs(math.cos(math.radians(g)) - math.cos(math.radians(r))) <= 4.5e-16:
             continue  # near toggle acos is ill-conditioned: one ulp of cos 0 is 8.5e-7 deg

@@ -323,7 +323,20 @@ fn the_alignment_reach_is_a_constraint_of_the_objective_and_the_rule_of_the_stat
     assert!((row - by_hand).abs() <= 1e-14, "{row} {by_hand}");
     assert_eq!(lin.constraints.len(), objective.constraint_count());
     let parts = objective.breakdown(&x);
-    assert!(parts.penalty >= by_hand * by_hand, "{parts:?}");
+    // F's penalty holds the reach row once; a dense sweep's points add their own terms only (the
+    // minimax merit sums the two).
+    let points = objective.point_penalty(&x);
+    assert!(
+        (parts.penalty - points - by_hand * by_hand).abs() <= 1e-12 * parts.penalty,
+        "{parts:?} {points}"
+    );
+    let sweep = steerbench::model::sweep_error::dense_sweep(&objective, &x);
+    let angles: Vec<f64> = sweep.samples.iter().map(|s| s.left_deg).collect();
+    assert_eq!(
+        sweep.penalty,
+        objective.at_angles(&angles).point_penalty(&x)
+    );
+    assert!(sweep.penalty < by_hand * by_hand, "{}", sweep.penalty);
     assert!(!objective.aligns(&x));
     assert_eq!(
         metrics::evaluate(&objective, &x, 401).status,

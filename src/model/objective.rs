@@ -139,14 +139,16 @@ pub struct Breakdown {
 /// columns of variables the mechanism does not have are 0).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Linearization {
-    /// `r = [f_1..f_m, sqrt(kappa) max(0, g_j,k)..., sqrt(kappa) max(0, q_j,k)...]`, `|r|^2 = F`.
+    /// `r = [f_1..f_m, sqrt(kappa) max(0, g_j,k)..., sqrt(kappa) max(0, q_j,k)..., sqrt(kappa)
+    /// max(0, g_L)]`, `|r|^2 = F` (the last only under alignment with a reach row).
     pub residuals: DVector<f64>,
     /// `dr/dx`, one row per residual.
     pub jacobian: DMatrix<f64>,
     /// Constraints that must be `<= 0`: the assembly rows `g_j,k` of eq. 15 (point-major, the
     /// mechanism's rows per point: three for the six-bar), then the transmission terms
     /// `q_j,k = |cos mu_j,k| - cos(mu_min)` when a floor is set (point-major, one per joint of the
-    /// mechanism).
+    /// mechanism), then the alignment's reach row `g_L` where it has one
+    /// ([`Objective::reach_variable`]).
     pub constraints: DVector<f64>,
     /// `d constraints / dx`.
     pub constraint_jacobian: DMatrix<f64>,
@@ -380,13 +382,7 @@ impl Objective {
     #[inline]
     pub fn breakdown(&self, x: &Design) -> Breakdown {
         let linkage = self.linkage(x);
-        let terms = ObjectiveTerms {
-            lanes: &self.lanes,
-            track_ratio: self.track_ratio,
-            transmission_cos_limit: self.transmission_cos_limit,
-        };
-        // One dynamic call: the mechanism's own copy of the loop, its chain inlined.
-        let (ackermann, mut penalty) = self.mechanism().model().objective_sums(&linkage, &terms);
+        let (ackermann, mut penalty) = self.point_sums(&linkage);
         if let Some(i) = self.reach_variable() {
             let rod = self.mechanism().adjustable_tie_rod();
             penalty += reach_row(linkage.length(rod.length), x[i]).max(0.0).powi(2);
@@ -396,6 +392,26 @@ impl Objective {
             ackermann: finite_or_max(ackermann),
             penalty: finite_or_max(penalty),
         }
+    }
+
+    /// `(sum_k f_k^2, P)` over the precision points of `linkage` (eqs. 12–15 and the floor),
+    /// without the design's reach row.
+    #[inline]
+    fn point_sums(&self, linkage: &Linkage) -> (f64, f64) {
+        let terms = ObjectiveTerms {
+            lanes: &self.lanes,
+            track_ratio: self.track_ratio,
+            transmission_cos_limit: self.transmission_cos_limit,
+        };
+        // One dynamic call: the mechanism's own copy of the loop, its chain inlined.
+        self.mechanism().model().objective_sums(linkage, &terms)
+    }
+
+    /// `P` of the precision points alone, without the reach row, which belongs to the design
+    /// and not to a point: what a dense sweep's points add to a design's penalty
+    /// (`sweep_error.rs`; the minimax merit adds it to `F`'s, which holds the reach row once).
+    pub fn point_penalty(&self, x: &Design) -> f64 {
+        finite_or_max(self.point_sums(&self.linkage(x)).1)
     }
 
     /// The residual vector `r` with `|r|^2 = F` (layout in [`Linearization::residuals`]).

@@ -102,7 +102,8 @@ pub struct DenseSweep {
     pub samples: Vec<SweepSample>,
     /// `max |eps|` over the samples (degrees): the minimax objective of docs/objective.md#minimax-over-the-dense-sweep.
     pub max_abs_deg: f64,
-    /// `P` (eq. 13, without `kappa`) at the samples' left-wheel angles.
+    /// `P` (eq. 13, without `kappa`) at the samples' left-wheel angles (its points' terms; the
+    /// design's reach row is `F`'s: [`Objective::point_penalty`]).
     pub penalty: f64,
     /// The least transmission angle over the samples, as the metrics measure it (degrees).
     pub min_transmission_deg: f64,
@@ -176,7 +177,7 @@ pub fn dense_sweep(objective: &Objective, x: &Design) -> DenseSweep {
         .map(SweepPoint::min_transmission_deg)
         .fold(90.0_f64, f64::min);
     let angles: Vec<f64> = samples.iter().map(|s| s.left_deg).collect();
-    let penalty = objective.at_angles(&angles).breakdown(x).penalty;
+    let penalty = objective.at_angles(&angles).point_penalty(x);
     DenseSweep {
         samples,
         max_abs_deg,
