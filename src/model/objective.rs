@@ -184,6 +184,9 @@ pub struct Objective {
     track_ratio: f64,
     /// The settings it was made from (the turning directions and the sweep of the metrics).
     settings: ObjectiveSettings,
+    /// [`Objective::reach_variable`], fixed by the mechanism and the settings: found once, not
+    /// on every evaluation.
+    reach_variable: Option<usize>,
 }
 
 impl Objective {
@@ -199,7 +202,12 @@ impl Objective {
             .map(|d| d.to_radians().sin_cos())
             .collect();
         let lanes = precision_lanes(&precision);
+        let rod = configuration.mechanism().adjustable_tie_rod();
+        let reach_variable = (settings.alignment == Alignment::Toe && rod.replaces.is_none())
+            .then(|| Seeds::design(&vehicle).length(rod.length))
+            .flatten();
         Objective {
+            reach_variable,
             vehicle,
             configuration,
             precision,
@@ -289,10 +297,7 @@ impl Objective {
     /// reach bounds the solved rod (docs/model.md#alignment): under [`Alignment::Toe`], for a rod
     /// that keeps a design variable of its own (not the four-bar's, whose `b` it replaces).
     pub fn reach_variable(&self) -> Option<usize> {
-        let rod = self.mechanism().adjustable_tie_rod();
-        (self.settings.alignment == Alignment::Toe && rod.replaces.is_none())
-            .then(|| Seeds::design(&self.vehicle).length(rod.length))
-            .flatten()
+        self.reach_variable
     }
 
     /// The reach row's count: 1 where [`Objective::reach_variable`] is, else 0.
