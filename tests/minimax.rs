@@ -339,3 +339,50 @@ fn the_aligned_four_bar_under_the_floor_certifies_from_a_committed_result() {
     assert!(certificate.gap_deg.abs() <= 1e-6, "{certificate:?}");
     assert!(error <= start_error, "{error} from {start_error}");
 }
+
+/// The committed `mechanisms-aligned` (128d0f4) ended the GA chain's exchange on the aligned
+/// six-bar (1, -1, -1) under the 35 deg floor uncertified in 27 of 30 seeds, replicate 1 at
+/// 3.5715578 deg with a gap of 0.0455 deg: along the active floor and the rod's reach each step
+/// left the rows at second order, by some 1e-6, which the merit prices at the step's gain, and
+/// the region stayed at 1e-3. With the rows in the second-order correction the exchange from
+/// there reaches 3.53490 deg within the stage's 1e4 evaluations, certified (without them:
+/// 3.55853 deg, where a slower descent happened to stop).
+#[test]
+fn the_aligned_six_bar_along_its_floor_and_reach_certifies_from_a_committed_result() {
+    use steerbench::model::{Alignment, Mechanism, Objective, ObjectiveSettings, Turns, Vehicle};
+    let mechanism = Mechanism::named("six_bar");
+    let objective = Objective::new(
+        Vehicle::default(),
+        &ObjectiveSettings {
+            turns: Turns::Both,
+            min_transmission_deg: Some(35.0),
+            alignment: Alignment::Toe,
+            ..ObjectiveSettings::default()
+        },
+        Configuration::of(mechanism, &[1, -1, -1]).unwrap(),
+    );
+    let (lower, upper) = mechanism.default_bounds();
+    let problem = Problem::new(objective, &lower, &upper, &BTreeMap::new());
+    let start = mechanism.design_of(&[
+        8.000000001653829,
+        33.088033416932284,
+        12.476116555021758,
+        5.442069268252654,
+        -4.842510137594494,
+        270.64596135428104,
+    ]);
+    let start_error = dense_sweep(problem.objective(), &start).max_abs_deg;
+    assert!(
+        (start_error - 3.571557764672093).abs() <= 1e-9,
+        "{start_error}"
+    );
+    let mut evaluator = Evaluator::new(&problem, 10_000);
+    sqp(SqpObjective::Minimax).solve(&mut evaluator, &mut rng(1), &[problem.free_part(&start)]);
+    let (_, z) = evaluator.result().expect("evaluated");
+    let x = problem.design(z);
+    let error = minimax_objective(&problem, &x).expect("feasible");
+    let certificate = evaluator.certificate().expect("a minimax run certifies");
+    println!("start {start_error}, exchange {error}, {certificate:?}");
+    assert!(certificate.gap_deg.abs() <= 1e-4, "{certificate:?}");
+    assert!(error <= start_error - 0.03, "{error} from {start_error}");
+}

@@ -424,6 +424,13 @@ impl Objective {
         self.linearize(x).residuals
     }
 
+    /// The constraint rows `<= 0` (layout in [`Linearization::constraints`]). They are read off
+    /// the linearization, so the rows are stated once; a caller that needs them is rare (the
+    /// minimax exchange's second-order correction).
+    pub fn constraints(&self, x: &Design) -> DVector<f64> {
+        self.linearize(x).constraints
+    }
+
     /// Residuals, constraints and both Jacobians, exact, by forward propagation of derivatives
     /// through eqs. 3–10 (see [`super::tangent`]).
     pub fn linearize(&self, x: &Design) -> Linearization {

@@ -26,6 +26,7 @@ pub mod sqp;
 
 use std::collections::BTreeMap;
 
+use nalgebra::DVector;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -364,6 +365,16 @@ impl<'a> Evaluator<'a> {
             .len();
         self.tally.used += FirstOrder::linkages(built) as u64 * self.sweep_cost();
         FirstOrder::of(self.problem.objective(), &self.problem.design(z), adjust)
+    }
+
+    /// The constraint rows of `z` (objective.rs's layout) at the points of `at`, an objective of
+    /// this problem at other angles (a dense sweep's constraint angles,
+    /// [`sweep_error::constraint_angles_deg`]); counts one dense sweep and one evaluation, what
+    /// the values cost at that many points.
+    pub fn constraints_at(&mut self, z: &[f64], at: &Objective) -> DVector<f64> {
+        debug_assert!(self.problem.contains(z), "{z:?} is out of bounds");
+        self.tally.used += self.sweep_cost() + 1;
+        at.constraints(&self.problem.design(z))
     }
 
     /// The exact linearization of `sweep` (made at `z`) with the constraint rows at the precision

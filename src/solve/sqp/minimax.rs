@@ -52,10 +52,17 @@
 //! rules of least squares. A trial that gains less than `good_ratio` of its prediction is first
 //! corrected to second order (Fletcher 1987, sec. 14.4): each active error's model is moved by
 //! what the trial showed its linearization missed, `r_j = eps_j(z + S u) - (eps_j + E_j S u)`,
-//! the QP solved again at `z` and that trial (one more dense sweep) taken instead when its merit
-//! is lower, judged against the first prediction. The active errors bend apart along a valley, so
-//! a step that equalizes their linear models overshoots some of them; the correction equalizes
-//! them to second order and lets the region grow. After an accepted step the sweep is linearized
+//! and so is each constraint row that bounds the step (the QP's working set at `u`), `r_i =
+//! c_i(z + S u) - (c_i + C_i S u)` (the trial's rows at its own constraint angles, which a
+//! right-turn sample moves with the design as its linearized row does), the QP solved again at `z` and that trial (one more dense sweep) taken instead when its
+//! merit is lower, judged against the first prediction. The active errors bend apart along a
+//! valley, so a step that equalizes their linear models overshoots some of them; the correction
+//! equalizes them to second order and lets the region grow. Along an active constraint (a
+//! transmission floor, the rod's reach) a step that follows the row's tangent leaves it at
+//! second order, by some 1e-6, which the merit's `rho_v sqrt(P_s)` prices at 1e-3 deg, the
+//! step's whole gain: without the rows' correction the aligned six-bar (1, -1, -1) under the
+//! 35 deg floor crawled 1e-3 deg per linearization and ended uncertified in 27 of 30 seeds of
+//! the committed `mechanisms-aligned` (the GA's chain). After an accepted step the sweep is linearized
 //! there and the active set rebuilt from its sweep, so extrema that appear enter and points that
 //! stopped being extrema leave. A start whose least-squares run ends where an exchange already
 //! began is not exchanged again.
@@ -79,7 +86,8 @@
 //! earlier results must be judged), so the stage may overshoot by `1 + ceil(m / n)` evaluations
 //! per start. Then each start (up to `starts`, then random points) is refined by least squares and
 //! by the exchange. Costs, all through the [`Evaluator`]: a trial (or a corrected trial) is `F`
-//! (one evaluation) and a dense sweep (`ceil(m / n)`); a linearization of the sweep `n_free (ceil(m / n) + 1)` (the
+//! (one evaluation) and a dense sweep (`ceil(m / n)`); a correction's constraint rows at the
+//! trial, when a row bounds the step, as many again; a linearization of the sweep `n_free (ceil(m / n) + 1)` (the
 //! sweep's rows and the precision points').
 //!
 //! The sweep is the metrics' grid, so the objective is exactly the reported `max_err_deg` (and
@@ -213,12 +221,25 @@ struct ExchangeStep {
 }
 
 /// The second-order terms of one exchange QP: the Lagrangian's Hessian model `B` (scaled
-/// variables; zero for the linear exchange) and the second-order correction `r_j` of the active
-/// errors, in the order of [`active_set`] (empty for a first trial), both from the module docs.
+/// variables; zero for the linear exchange), the second-order correction `r_j` of the active
+/// errors, in the order of [`active_set`], and `r_i` of the constraint rows, in their order (both
+/// empty for a first trial), all from the module docs.
 #[derive(Clone, Copy)]
 struct SecondOrder<'a> {
     hessian: &'a DMatrix<f64>,
     correction: &'a [f64],
+    constraint_correction: &'a [f64],
+}
+
+impl<'a> SecondOrder<'a> {
+    /// The terms of a first trial: the curvature model alone.
+    fn first(hessian: &'a DMatrix<f64>) -> SecondOrder<'a> {
+        SecondOrder {
+            hessian,
+            correction: &[],
+            constraint_correction: &[],
+        }
+    }
 }
 
 /// The linear model `eps_j + E_j S u` of sample `j`'s error after the scaled step `u`.
@@ -292,10 +313,12 @@ impl Sqp {
         SecondOrder {
             hessian,
             correction,
+            constraint_correction,
         }: SecondOrder<'_>,
     ) -> Option<ExchangeStep> {
         let n = point.z.len();
-        let data = self.step_data(&state.sweep_problem, &point.z, &state.constraints, radius);
+        let mut data = self.step_data(&state.sweep_problem, &point.z, &state.constraints, radius);
+        data.shift(constraint_correction);
         let active = active_set(point, self.settings.exchange_band);
         // v = (u, t, sigma), and for the robust criterion (u, t, s, sigma) with the auxiliary
         // variables s of its absolute values (`robust.rs`).
@@ -347,9 +370,11 @@ impl Sqp {
         let d = DVector::from_iterator(n, u.iter().zip(&ranges).map(|(u, s)| u * s));
         let l = &state.constraints.linearization;
         let model_constraints = &l.constraints + &l.constraint_jacobian * d;
+        let shifted = |i: usize| constraint_correction.get(i).copied().unwrap_or(0.0);
         let violation: f64 = model_constraints
             .iter()
-            .map(|c| c.max(0.0).powi(2))
+            .enumerate()
+            .map(|(i, c)| (c + shifted(i)).max(0.0).powi(2))
             .sum::<f64>()
             .sqrt();
         // The curvature term of the QP's objective in degrees (the objective is `t / M`).
@@ -381,7 +406,7 @@ impl Sqp {
     /// The second-order correction of a step `u` whose trial fell short of its model (Fletcher,
     /// Practical Methods of Optimization, 2nd ed., sec. 14.4): each active error's model is moved
     /// by what the trial showed its linearization missed, `r_j = eps_j(z + S u) - eps_j(z) - E_j
-    /// S u`, and the QP solved again at `z`; the corrected trial (counted) is then judged
+    /// S u`, each row's that bounds the step likewise, and the QP solved again at `z`; the corrected trial (counted) is then judged
     /// against the first step's prediction. The active errors' curvatures differ in sign along a
     /// valley of the max, so a linear model that equalizes them overshoots some: without the
     /// correction the region stays where that miss is a third of the step's gain, and the run
@@ -395,22 +420,49 @@ impl Sqp {
         state: &State,
         radius: f64,
         hessian: &DMatrix<f64>,
-        u: &[f64],
+        (u, binding): (&[f64], &[usize]),
         trial: &Assessed,
     ) -> Option<Assessed> {
         let correction: Vec<f64> = active_set(point, self.settings.exchange_band)
             .into_iter()
             .map(|j| trial.sweep.samples[j].error_deg - linear_error(point, state, j, u))
             .collect();
-        if !correction.iter().all(|r| r.is_finite()) {
+        let ranges = Self::ranges(problem);
+        // The rows that bound the step (the QP's working set at `u`) are corrected; the others
+        // may move freely and need none, so a step that no row bounds costs no rows.
+        let constraint_correction: Vec<f64> = if binding.is_empty() {
+            Vec::new()
+        } else {
+            let l = &state.constraints.linearization;
+            let d = DVector::from_iterator(u.len(), u.iter().zip(&ranges).map(|(u, s)| u * s));
+            // The trial's rows at its own constraint angles: a right-turn sample holds the right
+            // wheel, so its left-wheel angle moves with the design, as its linearized row does.
+            let angles = constraint_angles_deg(problem.objective(), &trial.sweep);
+            let at_trial = problem.objective().at_angles(&angles);
+            let rows = evaluator.constraints_at(&trial.z, &at_trial);
+            if rows.len() != l.constraints.len() {
+                return None;
+            }
+            let predicted = &l.constraints + &l.constraint_jacobian * d;
+            let mut correction = vec![0.0; rows.len()];
+            for &i in binding {
+                correction[i] = rows[i] - predicted[i];
+            }
+            correction
+        };
+        if !correction
+            .iter()
+            .chain(&constraint_correction)
+            .all(|r| r.is_finite())
+        {
             return None;
         }
         let second = SecondOrder {
             hessian,
             correction: &correction,
+            constraint_correction: &constraint_correction,
         };
         let step = self.exchange_step(problem, point, state, radius, &[], second)?;
-        let ranges = Self::ranges(problem);
         let z = trial_point(problem, &point.z, &step.u, &ranges);
         Some(Assessed::at(evaluator, z, false))
     }
@@ -428,10 +480,7 @@ impl Sqp {
             &state,
             self.settings.initial_radius,
             &[],
-            SecondOrder {
-                hessian: &flat,
-                correction: &[],
-            },
+            SecondOrder::first(&flat),
         )
         .map_or(f64::NAN, |step| point.criterion() - step.model_max)
     }
@@ -475,10 +524,7 @@ impl Sqp {
                     &state,
                     radius,
                     &binding,
-                    SecondOrder {
-                        hessian: &hessian,
-                        correction: &[],
-                    },
+                    SecondOrder::first(&hessian),
                 )
                 else {
                     radius *= settings.shrink;
@@ -510,7 +556,14 @@ impl Sqp {
                         && trial.sweep.max_abs_deg.is_finite()
                         && !evaluator.exhausted()
                         && let Some(corrected) = self.corrected_trial(
-                            evaluator, problem, &point, &state, radius, &hessian, &u, &trial,
+                            evaluator,
+                            problem,
+                            &point,
+                            &state,
+                            radius,
+                            &hessian,
+                            (&u, &binding),
+                            &trial,
                         )
                     {
                         let corrected_merit = self.minimax_merit(&corrected);

@@ -19,9 +19,19 @@ pub(super) struct StepData {
     /// Normalized constraint rows `C_i S / n_i` and right-hand sides `(tau_i - c_i) / n_i`.
     pub(super) rows: DMatrix<f64>,
     pub(super) rhs: Vec<f64>,
+    /// The normalization `n_i` of each row.
+    pub(super) norms: Vec<f64>,
 }
 
 impl StepData {
+    /// Moves each row's model by `r_i` (unnormalized, in the units of `c_i`): the row becomes
+    /// `c_i + r_i + C_i S u <= tau_i`, the second-order correction's form (`minimax.rs`).
+    pub(super) fn shift(&mut self, correction: &[f64]) {
+        for ((rhs, norm), r) in self.rhs.iter_mut().zip(&self.norms).zip(correction) {
+            *rhs -= r / norm;
+        }
+    }
+
     /// How far the step `u` with slack `sigma` violates constraint row `i`, relative to its
     /// right-hand side `b`: `(C_i u - sigma - b) / (1 + |b|)` (positive when violated; the rows
     /// are dimensionless). Only the first `n` entries of `u` (the step) are read.
@@ -96,6 +106,7 @@ impl Sqp {
         let m = constraints.len();
         let mut rows = DMatrix::zeros(m, n);
         let mut rhs = vec![0.0; m];
+        let mut norms = vec![1.0; m];
         for i in 0..m {
             let norm = if i < assembly {
                 let length = x[scales[i % scales.len()]];
@@ -110,12 +121,14 @@ impl Sqp {
                 rows[(i, j)] = jac[(i, j)] * ranges[j] / norm;
             }
             rhs[i] = (target - c) / norm;
+            norms[i] = norm;
         }
         StepData {
             lower,
             upper,
             rows,
             rhs,
+            norms,
         }
     }
 
