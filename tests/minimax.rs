@@ -298,6 +298,46 @@ fn the_exchange_reaches_a_stationary_point_along_a_valley_of_the_maximum() {
     assert!(error <= 0.4403401, "{error} from {start_error}");
 }
 
+/// The minimax exchange on an aligned problem, both turns, under the 35 deg floor, from a
+/// committed result: `signs` its configuration, `variables` the start in the mechanism's
+/// variables, `start_error` that start's committed `max_err_deg` (checked, to 1e-9), with
+/// `budget` evaluations. Returns the result's dense-sweep error, its certificate and the start's
+/// error.
+fn aligned_exchange_under_the_floor(
+    name: &str,
+    signs: &[i64],
+    fixed: impl Fn(&[f64], &[f64]) -> BTreeMap<usize, f64>,
+    variables: &[f64],
+    start_error: f64,
+    budget: u64,
+) -> (f64, steerbench::solve::Certificate) {
+    use steerbench::model::{Alignment, Mechanism, Objective, ObjectiveSettings, Turns, Vehicle};
+    let mechanism = Mechanism::named(name);
+    let objective = Objective::new(
+        Vehicle::default(),
+        &ObjectiveSettings {
+            turns: Turns::Both,
+            min_transmission_deg: Some(35.0),
+            alignment: Alignment::Toe,
+            ..ObjectiveSettings::default()
+        },
+        Configuration::of(mechanism, signs).unwrap(),
+    );
+    let (lower, upper) = mechanism.default_bounds();
+    let problem = Problem::new(objective, &lower, &upper, &fixed(&lower, &upper));
+    let start = mechanism.design_of(variables);
+    let error = dense_sweep(problem.objective(), &start).max_abs_deg;
+    assert!((error - start_error).abs() <= 1e-9, "{error}");
+    let mut evaluator = Evaluator::new(&problem, budget);
+    sqp(SqpObjective::Minimax).solve(&mut evaluator, &mut rng(1), &[problem.free_part(&start)]);
+    let (_, z) = evaluator.result().expect("evaluated");
+    let x = problem.design(z);
+    let error = minimax_objective(&problem, &x).expect("feasible");
+    let certificate = evaluator.certificate().expect("a minimax run certifies");
+    println!("start {start_error}, exchange {error}, {certificate:?}");
+    (error, certificate)
+}
+
 /// The aligned four-bar (-1) under the 35 deg floor, both turns (`results/mechanisms-aligned`,
 /// `de+sqp+minimax` replicate 0 at 6977908: 3.1202558 deg, gap -1.63e-4 deg, like 21 other runs
 /// there). The QP divided its rows by the six-bar's `b^2, d^2, b^2` in turn, three rows per pose:
@@ -307,35 +347,16 @@ fn the_exchange_reaches_a_stationary_point_along_a_valley_of_the_maximum() {
 /// there within a few thousand evaluations (it did not: -1.64e-4 deg).
 #[test]
 fn the_aligned_four_bar_under_the_floor_certifies_from_a_committed_result() {
-    use steerbench::model::{Alignment, Mechanism, Objective, ObjectiveSettings, Turns, Vehicle};
-    let mechanism = Mechanism::named("four_bar");
-    let objective = Objective::new(
-        Vehicle::default(),
-        &ObjectiveSettings {
-            turns: Turns::Both,
-            min_transmission_deg: Some(35.0),
-            alignment: Alignment::Toe,
-            ..ObjectiveSettings::default()
-        },
-        Configuration::of(mechanism, &[-1]).unwrap(),
+    let start_error = 3.120255838427198;
+    let (error, certificate) = aligned_exchange_under_the_floor(
+        "four_bar",
+        &[-1],
+        // The runner's problem: `b` solved by alignment, held at the middle of its bounds.
+        |lower, upper| BTreeMap::from([(1, 0.5 * (lower[1] + upper[1]))]),
+        &[8.00078226459013, 72.43321842587406, 257.12045810273895],
+        start_error,
+        3_000,
     );
-    let (lower, upper) = mechanism.default_bounds();
-    // The runner's problem: `b` solved by alignment, held at the middle of its bounds.
-    let fixed = BTreeMap::from([(1, 0.5 * (lower[1] + upper[1]))]);
-    let problem = Problem::new(objective, &lower, &upper, &fixed);
-    let start = mechanism.design_of(&[8.00078226459013, 72.43321842587406, 257.12045810273895]);
-    let start_error = dense_sweep(problem.objective(), &start).max_abs_deg;
-    assert!(
-        (start_error - 3.120255838427198).abs() <= 1e-9,
-        "{start_error}"
-    );
-    let mut evaluator = Evaluator::new(&problem, 3_000);
-    sqp(SqpObjective::Minimax).solve(&mut evaluator, &mut rng(1), &[problem.free_part(&start)]);
-    let (_, z) = evaluator.result().expect("evaluated");
-    let x = problem.design(z);
-    let error = minimax_objective(&problem, &x).expect("feasible");
-    let certificate = evaluator.certificate().expect("a minimax run certifies");
-    println!("start {start_error}, exchange {error}, {certificate:?}");
     assert!(certificate.gap_deg.abs() <= 1e-6, "{certificate:?}");
     assert!(error <= start_error, "{error} from {start_error}");
 }
@@ -349,40 +370,22 @@ fn the_aligned_four_bar_under_the_floor_certifies_from_a_committed_result() {
 /// 3.55853 deg, where a slower descent happened to stop).
 #[test]
 fn the_aligned_six_bar_along_its_floor_and_reach_certifies_from_a_committed_result() {
-    use steerbench::model::{Alignment, Mechanism, Objective, ObjectiveSettings, Turns, Vehicle};
-    let mechanism = Mechanism::named("six_bar");
-    let objective = Objective::new(
-        Vehicle::default(),
-        &ObjectiveSettings {
-            turns: Turns::Both,
-            min_transmission_deg: Some(35.0),
-            alignment: Alignment::Toe,
-            ..ObjectiveSettings::default()
-        },
-        Configuration::of(mechanism, &[1, -1, -1]).unwrap(),
+    let start_error = 3.571557764672093;
+    let (error, certificate) = aligned_exchange_under_the_floor(
+        "six_bar",
+        &[1, -1, -1],
+        |_, _| BTreeMap::new(),
+        &[
+            8.000000001653829,
+            33.088033416932284,
+            12.476116555021758,
+            5.442069268252654,
+            -4.842510137594494,
+            270.64596135428104,
+        ],
+        start_error,
+        10_000,
     );
-    let (lower, upper) = mechanism.default_bounds();
-    let problem = Problem::new(objective, &lower, &upper, &BTreeMap::new());
-    let start = mechanism.design_of(&[
-        8.000000001653829,
-        33.088033416932284,
-        12.476116555021758,
-        5.442069268252654,
-        -4.842510137594494,
-        270.64596135428104,
-    ]);
-    let start_error = dense_sweep(problem.objective(), &start).max_abs_deg;
-    assert!(
-        (start_error - 3.571557764672093).abs() <= 1e-9,
-        "{start_error}"
-    );
-    let mut evaluator = Evaluator::new(&problem, 10_000);
-    sqp(SqpObjective::Minimax).solve(&mut evaluator, &mut rng(1), &[problem.free_part(&start)]);
-    let (_, z) = evaluator.result().expect("evaluated");
-    let x = problem.design(z);
-    let error = minimax_objective(&problem, &x).expect("feasible");
-    let certificate = evaluator.certificate().expect("a minimax run certifies");
-    println!("start {start_error}, exchange {error}, {certificate:?}");
     assert!(certificate.gap_deg.abs() <= 1e-4, "{certificate:?}");
     assert!(error <= start_error - 0.03, "{error} from {start_error}");
 }
