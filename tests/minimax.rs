@@ -389,3 +389,67 @@ fn the_aligned_six_bar_along_its_floor_and_reach_certifies_from_a_committed_resu
     assert!(certificate.gap_deg.abs() <= 1e-4, "{certificate:?}");
     assert!(error <= start_error - 0.03, "{error} from {start_error}");
 }
+
+/// The unaligned six-bar (-1, 1, -1), both turns, no floor (`results/mechanisms`): the run at
+/// 128d0f4 ended every seed certified at 1.30195 deg, the run at eb825f3 at 1.30234 (the best
+/// replicates 19 and 25 below). From either design the exchange stays, certified: both are
+/// stationary points of the sweep's maximum (`b` and `d` on their bounds, the right turn's lock
+/// row binding), and which one a run reaches is its path, not a failure to converge.
+#[test]
+fn the_six_bar_minus_plus_minus_has_two_stationary_points_near_its_lock() {
+    use steerbench::model::{Mechanism, Objective, ObjectiveSettings, Turns, Vehicle};
+    let mechanism = Mechanism::named("six_bar");
+    let objective = Objective::new(
+        Vehicle::default(),
+        &ObjectiveSettings {
+            turns: Turns::Both,
+            ..ObjectiveSettings::default()
+        },
+        Configuration::of(mechanism, &[-1, 1, -1]).unwrap(),
+    );
+    let (lower, upper) = mechanism.default_bounds();
+    let problem = Problem::new(objective, &lower, &upper, &BTreeMap::new());
+    let committed = [
+        (
+            [
+                9.47456361495883,
+                49.9999999988543,
+                13.54792866319859,
+                5.000000000445266,
+                2.3583847703888e-11,
+                263.34371920121964,
+            ],
+            1.3019364427669302,
+        ),
+        (
+            [
+                9.48813432340498,
+                49.9999999999146,
+                13.562387198351791,
+                5.000000000056042,
+                3.437122535458107e-12,
+                263.34894434935455,
+            ],
+            1.3023382385561035,
+        ),
+    ];
+    for (variables, committed_error) in committed {
+        let start = mechanism.design_of(&variables);
+        let start_error = dense_sweep(problem.objective(), &start).max_abs_deg;
+        assert!(
+            (start_error - committed_error).abs() <= 1e-9,
+            "{start_error}"
+        );
+        let mut evaluator = Evaluator::new(&problem, 10_000);
+        sqp(SqpObjective::Minimax).solve(&mut evaluator, &mut rng(1), &[problem.free_part(&start)]);
+        let (_, z) = evaluator.result().expect("evaluated");
+        let error = minimax_objective(&problem, &problem.design(z)).expect("feasible");
+        let certificate = evaluator.certificate().expect("a minimax run certifies");
+        println!("start {start_error}, exchange {error}, {certificate:?}");
+        assert!(certificate.gap_deg.abs() <= 1e-4, "{certificate:?}");
+        assert!(
+            (error - start_error).abs() <= 1e-6,
+            "{error} from {start_error}"
+        );
+    }
+}
