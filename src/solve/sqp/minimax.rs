@@ -248,6 +248,14 @@ fn linear_error(point: &Assessed, state: &State, j: usize, u: &[f64]) -> f64 {
     point.sweep.samples[j].error_deg + (0..u.len()).map(|i| row[i] * u[i]).sum::<f64>()
 }
 
+/// The constraint rows' linear model `c + C S u` after the scaled step `u` (`ranges` the
+/// diagonal of `S`), in the units of `c`.
+fn model_rows(state: &State, u: &[f64], ranges: &[f64]) -> DVector<f64> {
+    let l = &state.constraints.linearization;
+    let d = DVector::from_iterator(u.len(), u.iter().zip(ranges).map(|(u, s)| u * s));
+    &l.constraints + &l.constraint_jacobian * d
+}
+
 /// The linearization state of a point: the sweep's error rows in the scaled step and its
 /// constraint rows as least squares reads them.
 struct State {
@@ -366,10 +374,7 @@ impl Sqp {
                 .fold(0.0_f64, f64::max),
         };
         // The constraints' model violation in the units of P (unnormalized), over every row.
-        let ranges = Self::ranges(problem);
-        let d = DVector::from_iterator(n, u.iter().zip(&ranges).map(|(u, s)| u * s));
-        let l = &state.constraints.linearization;
-        let model_constraints = &l.constraints + &l.constraint_jacobian * d;
+        let model_constraints = model_rows(state, &u, &Self::ranges(problem));
         let shifted = |i: usize| constraint_correction.get(i).copied().unwrap_or(0.0);
         let violation: f64 = model_constraints
             .iter()
@@ -433,17 +438,15 @@ impl Sqp {
         let constraint_correction: Vec<f64> = if binding.is_empty() {
             Vec::new()
         } else {
-            let l = &state.constraints.linearization;
-            let d = DVector::from_iterator(u.len(), u.iter().zip(&ranges).map(|(u, s)| u * s));
             // The trial's rows at its own constraint angles: a right-turn sample holds the right
             // wheel, so its left-wheel angle moves with the design, as its linearized row does.
             let angles = constraint_angles_deg(problem.objective(), &trial.sweep);
             let at_trial = problem.objective().at_angles(&angles);
             let rows = evaluator.constraints_at(&trial.z, &at_trial);
-            if rows.len() != l.constraints.len() {
+            let predicted = model_rows(state, u, &ranges);
+            if rows.len() != predicted.len() {
                 return None;
             }
-            let predicted = &l.constraints + &l.constraint_jacobian * d;
             let mut correction = vec![0.0; rows.len()];
             for &i in binding {
                 correction[i] = rows[i] - predicted[i];
